@@ -1,0 +1,64 @@
+# route2step: every command sets itself up (creates .venv and installs what it needs) and is idempotent.
+#   make test        notebooks clean + package in sync, nbdev_test, pytest
+#   make reproduce   every paper notebook through papermill (PROFILE=embedded | smoke | paper)
+#   make bench       benchmarks -> results/bench/<name>.json
+#   make data        check local copies of external data against data_manifests/ (never downloads)
+#   make export      regenerate route2step/ from the notebooks and clean them (run before committing)
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DEFAULT_GOAL := help
+
+PYTHON  ?= python3
+VENV    ?= .venv
+PROFILE ?= embedded
+DATA    ?= $(or $(ROUTE2STEP_DATA),data)
+EXTRAS  ?= dev
+comma   := ,
+BIN     := $(VENV)/bin
+STAMP   := $(VENV)/.route2step-$(subst $(comma),-,$(EXTRAS))
+PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
+# pip's build-backend chatter is not ours to show
+PIPLOG  := $(VENV)/pip-install.log
+
+.PHONY: help venv test test-notebooks test-pytest check-sync reproduce bench data export clean-runs
+
+help:  ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --upgrade 'pip>=24'
+
+$(STAMP): setup.py settings.ini requirements/known-good.txt | $(BIN)/python
+	@echo "installing route2step[$(EXTRAS)] into $(VENV) (pinned by requirements/known-good.txt; log: $(PIPLOG))"
+	@$(PIP) install -c requirements/known-good.txt -e ".[$(EXTRAS)]" > $(PIPLOG) 2>&1 || { tail -30 $(PIPLOG); exit 1; }
+	@touch $@
+
+venv: $(STAMP)  ## create .venv and install the package with the dev tools
+
+check-sync: venv  ## notebooks clean and route2step/ exactly what they export
+	$(BIN)/python tools/check_notebooks.py
+
+test-notebooks: venv  ## run every library notebook's tests (nbdev_test)
+	$(BIN)/nbdev_test --n_workers 2
+
+test-pytest: venv  ## integration and conformance tests in tests/
+	$(BIN)/python -m pytest -q tests
+
+test: check-sync test-notebooks test-pytest  ## everything CI runs
+
+reproduce: venv  ## regenerate every table and figure for PROFILE (default embedded)
+	$(BIN)/route2step reproduce --profile $(PROFILE)
+
+bench: venv  ## run every benchmark in bench/ (each writes results/bench/<name>.json)
+	@for b in bench/*.py; do echo "== $$b"; $(BIN)/python $$b; done
+
+data: venv  ## report external data under DATA (default: ROUTE2STEP_DATA or ./data) as ok / missing / corrupt
+	$(BIN)/route2step data check --data-root $(DATA)
+
+export: venv  ## route2step/ from the notebooks, notebooks cleaned
+	$(BIN)/nbdev_export
+	$(BIN)/nbdev_clean
+
+clean-runs:  ## delete runs/ (executed notebooks, smoke outputs, generated worlds)
+	rm -rf runs

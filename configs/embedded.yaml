@@ -1,0 +1,14 @@
+# The default profile of `make reproduce`: CPU only, no downloads, every number measured on this machine.
+profile: embedded
+description: >
+  Embedded profile: procedurally generated houses rendered by Panda3D's software renderer, tiny randomly
+  initialised models of the paper's architectures trained on CPU, and the small real conformance files.
+# Where tables and figures go (committed for this profile, so a reader sees the numbers without running anything).
+results_dir: results
+# Scratch space of this profile (executed notebooks, generated worlds, checkpoints): never committed.
+run_dir: runs/embedded
+# Folders searched for VLN-CE-format datasets (relative to the repository root).
+dataset_roots:
+  - ${ROUTE2STEP_DATA:-data}/datasets
+  - ${ROUTE2STEP_CONFORMANCE_DATA:-../shared/data}
+  - runs/embedded/world

@@ -1,0 +1,9 @@
+# The smallest run of the whole chain; part of `make test`. Writes only under runs/smoke/.
+profile: smoke
+description: >
+  Smoke profile: the embedded chain at its smallest size, to check that every stage runs end to end.
+results_dir: runs/smoke/results
+run_dir: runs/smoke
+dataset_roots:
+  - ${ROUTE2STEP_CONFORMANCE_DATA:-../shared/data}
+  - runs/smoke/world
