@@ -164,7 +164,7 @@ def write_episodes(path: str | os.PathLike, episodes: Iterable[Episode], extra: 
     if dup: raise DataError(f"{path}: refusing to write duplicate episode_id {dup[0]!r}")
     return write_json(path, {'episodes': recs, **dict(extra or {})})
 
-# %% ../nbs/01_data.ipynb #c252ebc2
+# %% ../nbs/01_data.ipynb #0fdfb65a
 @dataclass(frozen=True)
 class GroundTruth:
     "The gt record of one episode: start + one location per MOVE_FORWARD, the actions, and `forward_steps`."
@@ -235,7 +235,7 @@ def reconstruct_trajectory(episode: Episode, gt: GroundTruth, *, start_tol: floa
     headings = wrap_angle(episode.start_heading + np.radians(turn_deg) * turns_before)
     return Trajectory(episode.episode_id, gt.locations[fwd_before], np.atleast_1d(headings), acts)
 
-# %% ../nbs/01_data.ipynb #80e93275
+# %% ../nbs/01_data.ipynb #b05b8d79
 @dataclass
 class Split:
     "A split: its episodes, gt records and rebuilt trajectories (keyed by episode id)."
@@ -263,7 +263,7 @@ def load_split(episodes_path: str | os.PathLike, gt_path: str | os.PathLike | No
         except ValueError as err: raise DataError(f"{gt_path}: {err}") from None
     return Split(eps, gts, trajs, missing)
 
-# %% ../nbs/01_data.ipynb #b9ed1731
+# %% ../nbs/01_data.ipynb #aeb47ad5
 @dataclass(frozen=True)
 class SubPathAnnotation:
     "One instruction split into sub-instructions, each with a 1-based inclusive viewpoint range on its path."
@@ -362,7 +362,7 @@ def _index_from(seq, value, start):
         if seq[j] == value: return j
     raise KeyError(value)
 
-# %% ../nbs/01_data.ipynb #eecf01f6
+# %% ../nbs/01_data.ipynb #b6573cd3
 @dataclass
 class JoinResult:
     "Annotations joined to episodes (`episode_id → SubPathAnnotation`) and the ones that did not join, by reason."

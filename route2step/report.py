@@ -40,7 +40,7 @@ def dataframe_to_markdown(df: pd.DataFrame, digits: int = 2, index: bool = False
 # %% ../nbs/05_report.ipynb #c9e24002
 def write_table(df: pd.DataFrame, name: str, out_dir: str | os.PathLike, *, profile: str | None,
                 parameters: Mapping | None = None, inputs: Sequence[str | os.PathLike] = (), caption: str = '',
-                digits: int = 2, notes: str | None = None) -> list[Path]:
+                digits: int = 2, notes: str | None = None, source: str | None = None) -> list[Path]:
     "Write `df` as `name.csv`, `name.md` and `name.tex` in `out_dir`, plus `name.provenance.json`; returns the paths."
     if df is None or not isinstance(df, pd.DataFrame): raise TypeError(f"write_table({name!r}): expected a DataFrame, got {type(df).__name__}")
     if df.empty: raise ValueError(f"write_table({name!r}): the table is empty; refusing to write an empty result")
@@ -52,16 +52,17 @@ def write_table(df: pd.DataFrame, name: str, out_dir: str | os.PathLike, *, prof
     tex = df.to_latex(index=False, float_format=lambda v: f"{v:.{digits}f}", na_rep='--', caption=caption or None,
                       label=f"tab:{name}", escape=True)
     with atomic_write(paths[2]) as f: f.write(tex)
-    paths.append(write_provenance(paths, profile=profile, parameters=parameters, inputs=inputs, notes=notes))
+    paths.append(write_provenance(paths, profile=profile, parameters=parameters, inputs=inputs, notes=notes, source=source))
     return paths
 
 def write_figure(fig, name: str, out_dir: str | os.PathLike, *, profile: str | None, parameters: Mapping | None = None,
-                 inputs: Sequence[str | os.PathLike] = (), dpi: int = 150, notes: str | None = None) -> list[Path]:
+                 inputs: Sequence[str | os.PathLike] = (), dpi: int = 150, notes: str | None = None,
+                 source: str | None = None) -> list[Path]:
     "Save a matplotlib figure as `name.png` and `name.pdf` (deterministic metadata) plus its provenance."
     out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{name}.png", out / f"{name}.pdf"]
     meta = {'png': {'Software': None}, 'pdf': {'CreationDate': None, 'ModDate': None, 'Producer': None, 'Creator': None}}
     for p in paths:
         with atomic_write(p, 'wb') as f: fig.savefig(f, format=p.suffix[1:], dpi=dpi, bbox_inches='tight', metadata=meta[p.suffix[1:]])
-    paths.append(write_provenance(paths, profile=profile, parameters=parameters, inputs=inputs, notes=notes))
+    paths.append(write_provenance(paths, profile=profile, parameters=parameters, inputs=inputs, notes=notes, source=source))
     return paths

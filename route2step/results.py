@@ -165,7 +165,8 @@ def git_state(root: str | os.PathLike | None = None) -> dict:
     try:
         head = run('rev-parse', 'HEAD')
         if head.returncode != 0: return {'git_commit': None, 'git_dirty': None}
-        dirty = run('status', '--porcelain', '--untracked-files=no')
+        # outputs do not make the code dirty: results/ and runs/ are what a run writes
+        dirty = run('status', '--porcelain', '--untracked-files=no', '--', '.', ':!results', ':!runs')
         return {'git_commit': head.stdout.strip(), 'git_dirty': bool(dirty.stdout.strip())}
     except (OSError, subprocess.TimeoutExpired):
         return {'git_commit': None, 'git_dirty': None}
@@ -183,16 +184,19 @@ def package_versions(names: Sequence[str] = _TRACKED_PACKAGES) -> dict[str, str]
     return out
 
 def provenance_record(*, outputs: Sequence[str | os.PathLike], profile: str | None, parameters: Mapping | None = None,
-                      inputs: Sequence[str | os.PathLike] = (), notes: str | None = None,
+                      inputs: Sequence[str | os.PathLike] = (), notes: str | None = None, source: str | None = None,
                       relative_to: str | os.PathLike | None = 'repo') -> dict:
     """The provenance of `outputs`: profile, parameters, code version, environment and checksums of inputs and outputs.
     File paths are written relative to the repository root (`relative_to='repo'`, when there is one), so that records
-    do not depend on where the checkout lives; pass `None` for paths as given."""
+    do not depend on where the checkout lives; pass `None` for paths as given. `source` names what made the outputs
+    (a notebook path); without it the command line is recorded, unless it is a Jupyter kernel's."""
     from route2step import __version__
     if relative_to == 'repo': relative_to = find_repo_root()
+    argv0 = Path(sys.argv[0]).name if sys.argv else ''
+    command = None if argv0 in ('ipykernel_launcher.py', '-c', '') else ' '.join(sys.argv)
     return {
         'created_utc': _dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds'),
-        'command': ' '.join(sys.argv),
+        'source': source or command,
         'profile': profile,
         'parameters': to_jsonable(dict(parameters or {})),
         'code': {'route2step': __version__, **git_state()},
