@@ -1,6 +1,7 @@
 # route2step: every command sets itself up (creates .venv and installs what it needs) and is idempotent.
 #   make test        notebooks clean + package in sync, nbdev_test, pytest
-#   make reproduce   every paper notebook through papermill (PROFILE=embedded | smoke | paper)
+#   make reproduce   the profile's world, then every paper notebook through papermill (PROFILE=embedded | smoke | paper)
+#   make world       only the embedded world of PROFILE (procedural houses + R2R-CE-format splits)
 #   make bench       benchmarks -> results/bench/<name>.json
 #   make data        check local copies of external data against data_manifests/ (never downloads)
 #   make export      regenerate route2step/ from the notebooks and clean them (run before committing)
@@ -12,7 +13,7 @@ PYTHON  ?= python3
 VENV    ?= .venv
 PROFILE ?= embedded
 DATA    ?= $(or $(ROUTE2STEP_DATA),data)
-EXTRAS  ?= dev
+EXTRAS  ?= dev,world
 comma   := ,
 BIN     := $(VENV)/bin
 STAMP   := $(VENV)/.route2step-$(subst $(comma),-,$(EXTRAS))
@@ -20,7 +21,7 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv test test-notebooks test-pytest check-sync reproduce bench data export clean-runs
+.PHONY: help venv test test-notebooks test-pytest check-sync world reproduce bench data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
@@ -34,7 +35,7 @@ $(STAMP): setup.py settings.ini requirements/known-good.txt | $(BIN)/python
 	@$(PIP) install -c requirements/known-good.txt -e ".[$(EXTRAS)]" > $(PIPLOG) 2>&1 || { tail -30 $(PIPLOG); exit 1; }
 	@touch $@
 
-venv: $(STAMP)  ## create .venv and install the package with the dev tools
+venv: $(STAMP)  ## create .venv and install the package with the dev tools and the embedded world
 
 check-sync: venv  ## notebooks clean and route2step/ exactly what they export
 	$(BIN)/python tools/check_notebooks.py
@@ -47,7 +48,10 @@ test-pytest: venv  ## integration and conformance tests in tests/
 
 test: check-sync test-notebooks test-pytest  ## everything CI runs
 
-reproduce: venv  ## regenerate every table and figure for PROFILE (default embedded)
+world: venv  ## build the embedded world of PROFILE into runs/PROFILE/world (fast when already built)
+	$(BIN)/route2step world --profile $(PROFILE)
+
+reproduce: venv  ## regenerate every table and figure for PROFILE (default embedded; builds its world first)
 	$(BIN)/route2step reproduce --profile $(PROFILE)
 
 bench: venv  ## run every benchmark in bench/ (each writes results/bench/<name>.json)

@@ -11,4 +11,14 @@ run_dir: runs/embedded
 dataset_roots:
   - ${ROUTE2STEP_DATA:-data}/datasets
   - ${ROUTE2STEP_CONFORMANCE_DATA:-../shared/data}
-  - runs/embedded/world
+  - runs/embedded/world/datasets
+# The embedded world (route2step world --profile embedded): 16 train + 4 held-out houses, 35% with stairs.
+world:
+  preset: embedded
+  seed: 0
+  out: runs/embedded/world
+# Sensor and agent of the embedded simulator (the paper's 640x480 is the paper profile's).
+sensor:
+  width: 128
+  height: 96
+  hfov_deg: 79

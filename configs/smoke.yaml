@@ -6,4 +6,12 @@ results_dir: runs/smoke/results
 run_dir: runs/smoke
 dataset_roots:
   - ${ROUTE2STEP_CONFORMANCE_DATA:-../shared/data}
-  - runs/smoke/world
+  - runs/smoke/world/datasets
+world:
+  preset: smoke
+  seed: 0
+  out: runs/smoke/world
+sensor:
+  width: 64
+  height: 48
+  hfov_deg: 79

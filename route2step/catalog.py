@@ -95,7 +95,9 @@ def split_statistics(found: FoundSplit, annotations: Sequence[FoundAnnotation] =
     is_rxr = any(e.language for e in eps)
     subs = np.array([])
     row |= {'annotation': '', 'annotated': 0, 'sub_instructions': float('nan')}
-    for a in annotations:
+    def closeness(a):                     # the annotation file nearest the episodes file on disk belongs to it
+        return len(os.path.commonpath([str(a.path.resolve()), str(found.episodes_path.resolve())]))
+    for a in sorted(annotations, key=closeness, reverse=True):
         if a.split != found.base_split or (a.source == 'fgr2r') == is_rxr: continue
         items = read_fgr2r(a.path) if a.source == 'fgr2r' else read_landmark_rxr(a.path)
         j = join_annotations(eps, items)

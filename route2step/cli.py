@@ -17,7 +17,8 @@ import pandas as pd
 from . import __version__
 
 # %% auto #0
-__all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'paper_notebooks', 'cmd_reproduce', 'build_parser', 'main']
+__all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'paper_notebooks', 'cmd_reproduce',
+           'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -99,6 +100,34 @@ def cmd_data_check(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #10f03094
+def world_settings(cfg: dict) -> dict | None:
+    "The profile's `world` section ({preset, seed, out}), or None when the profile has no embedded world."
+    w = cfg.get('world')
+    if not w: return None
+    return {'preset': w.get('preset', cfg['profile']), 'seed': int(w.get('seed', 0)), 'out': w.get('out', f"runs/{cfg['profile']}/world")}
+
+def cmd_world(args) -> int:
+    from route2step.results import find_repo_root, load_profile
+    from route2step.worlds import build_world
+    root = find_repo_root() or Path.cwd()
+    ws = {'preset': 'embedded', 'seed': 0, 'out': 'runs/embedded/world'}
+    if args.profile:
+        cfg = load_profile(args.profile, root)
+        w = world_settings(cfg)
+        if w is None and not (args.preset and args.out):
+            print(f"profile {cfg['profile']} has no embedded world (no 'world:' section); nothing to build"); return 0
+        ws.update(w or {})
+    for k in ('preset', 'seed', 'out'):
+        if getattr(args, k) is not None: ws[k] = getattr(args, k)
+    out = Path(ws['out']); out = out if out.is_absolute() else root / out
+    t0 = time.time()
+    s = build_world(out, ws['preset'], ws['seed'], progress=not args.quiet, force=args.force)
+    sp = ', '.join(f"{k} {v['episodes']} episodes / {v['houses']} houses" for k, v in s['splits'].items())
+    print(f"world '{s['preset']}' (seed {s['seed']}) in {out}: {sp}; {s['houses_with_stairs']}/{s['houses']} houses with stairs "
+          f"[{time.time() - t0:.1f} s]")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #89203791
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
     nbs = sorted((root / 'nbs' / 'paper').glob('*.ipynb'))
@@ -118,6 +147,10 @@ def cmd_reproduce(args) -> int:
     out_dir = root / 'runs' / cfg['profile'] / 'notebooks'
     out_dir.mkdir(parents=True, exist_ok=True)
     nbs = paper_notebooks(root, args.notebook)
+    if world_settings(cfg):                               # the stage every embedded-profile notebook reads
+        from types import SimpleNamespace
+        rc = cmd_world(SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
+        if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
     for i, nb in enumerate(nbs, 1):
@@ -134,7 +167,7 @@ def cmd_reproduce(args) -> int:
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
     return 0
 
-# %% ../nbs/90_cli.ipynb #89203791
+# %% ../nbs/90_cli.ipynb #8b6a6616
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -175,6 +208,18 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument('--verbose', '-v', action='store_true', help='list ok files too')
     c.add_argument('--json', action='store_true', help='print JSON')
     c.set_defaults(func=cmd_data_check)
+
+    w = sub.add_parser('world', help='build the embedded world: procedural houses and R2R-CE-format splits',
+                       description="Generate houses (scenes as .glb), routes followed by the expert, instructions with ground-truth "
+                                   "step boundaries, and train / val_seen / val_unseen splits in the R2R-CE schema (plus FG-R2R-format "
+                                   "step annotations). Deterministic in the seed; resumes an interrupted build.")
+    w.add_argument('--profile', help="take preset, seed and output folder from this profile's world: section")
+    w.add_argument('--preset', choices=['smoke', 'embedded', 'large'], help='world size (default: the profile\'s, else embedded)')
+    w.add_argument('--seed', type=int, help='world seed (default: the profile\'s, else 0)')
+    w.add_argument('--out', help='output folder (default: the profile\'s, else runs/embedded/world)')
+    w.add_argument('--force', action='store_true', help='rebuild even if an identical world exists')
+    w.add_argument('--quiet', action='store_true', help='no progress bar')
+    w.set_defaults(func=cmd_world)
 
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")

@@ -394,7 +394,8 @@ def join_annotations(episodes: Iterable[Episode], annotations: Iterable[SubPathA
             if not cands: miss('path not in episodes', a); continue
             match = [e for e in cands if _norm_text(e.instruction_text) == _norm_text(a.instruction_text)]
             if not match: miss('instruction text not in episodes', a); continue
-            e = match[0]
+            free = [e for e in match if e.episode_id not in joined]     # two instructions of a path may read the same
+            e = free[0] if free else match[0]
         else:
             e = by_iid.get(a.key)
             if e is None: miss('instruction id not in episodes', a); continue

@@ -34,3 +34,19 @@ def test_dataset_statistics_notebook_smoke(shared_data, tmp_path):
     assert any(i['path'].endswith('val_unseen_gt.json.gz') and len(i['sha256']) == 64 for i in prov['inputs'])
     assert not any(os.path.isabs(i['path']) for i in prov['inputs'] + prov['outputs'])
     assert (out / 'figures/dataset_distributions.png').stat().st_size > 1000
+
+
+def test_embedded_world_notebook_smoke(tmp_path):
+    pytest.importorskip('panda3d')
+    import subprocess, sys
+    exe = str(Path(sys.executable).with_name('route2step'))
+    assert subprocess.run([exe, 'world', '--profile', 'smoke', '--quiet'], cwd=REPO, capture_output=True).returncode == 0
+    out = REPO / 'runs' / 'smoke' / 'results'
+    pm.execute_notebook(str(REPO / 'nbs/paper/embedded_world.ipynb'), str(tmp_path / 'executed.ipynb'),
+                        parameters={'profile': 'smoke', 'repo_root': str(REPO)}, cwd=str(REPO / 'nbs/paper'),
+                        kernel_name='python3', progress_bar=False)
+    df = pd.read_csv(out / 'tables/embedded_world_statistics.csv')
+    assert list(df.split) == ['train', 'val_seen', 'val_unseen'] and (df.episodes > 0).all()
+    assert json.loads((out / 'tables/embedded_world_statistics.provenance.json').read_text())['profile'] == 'smoke'
+    for f in ('embedded_world_episode.png', 'embedded_world_topdown.png'):
+        assert (out / 'figures' / f).stat().st_size > 10_000
