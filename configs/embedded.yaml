@@ -22,3 +22,13 @@ sensor:
   width: 128
   height: 96
   hfov_deg: 79
+# E-SPA: the paper's settings (ESPAConfig defaults) and the embedded profile's frame-text encoder, a small CLIP
+# trained on the world's train split (route2step encoder train).
+espa:
+  encoder:
+    kind: tiny_clip
+    out: runs/embedded/encoder
+    epochs: 6
+    stride: 2
+    frame_width: 64
+    frame_height: 48

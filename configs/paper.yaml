@@ -18,3 +18,12 @@ forward_step_m: 0.25
 turn_angle_deg: 15
 max_episode_steps: 500
 success_distance_m: 3.0
+simulator: habitat
+# E-SPA with CLIP ViT-L/14 (OpenAI weights, QuickGELU) from a local checkpoint, frames at 224x224.
+espa:
+  encoder:
+    kind: open_clip
+    model: ViT-L-14-quickgelu
+    checkpoint: ${ROUTE2STEP_DATA:-data}/models/clip/ViT-L-14.pt
+    frame_width: 224
+    frame_height: 224

@@ -15,3 +15,11 @@ sensor:
   width: 64
   height: 48
   hfov_deg: 79
+espa:
+  encoder:
+    kind: tiny_clip
+    out: runs/smoke/encoder
+    epochs: 2
+    stride: 4
+    frame_width: 64
+    frame_height: 48

@@ -17,8 +17,8 @@ import pandas as pd
 from . import __version__
 
 # %% auto #0
-__all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'paper_notebooks', 'cmd_reproduce',
-           'build_parser', 'main']
+__all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
+           'load_profile_encoder', 'cmd_espa', 'paper_notebooks', 'cmd_reproduce', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -128,6 +128,68 @@ def cmd_world(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #89203791
+def _repo_and_profile(args):
+    from route2step.results import find_repo_root, load_profile
+    root = find_repo_root() or Path.cwd()
+    return root, load_profile(args.profile, root)
+
+def _abs(root, p): p = Path(p); return p if p.is_absolute() else root / p
+
+def cmd_encoder_train(args) -> int:
+    root, cfg = _repo_and_profile(args)
+    e = (cfg.get('espa') or {}).get('encoder') or {}
+    if e.get('kind') != 'tiny_clip':
+        print(f"profile {cfg['profile']}: encoder kind {e.get('kind')!r} needs no training"); return 0
+    w = world_settings(cfg)
+    from route2step.encoders import train_world_encoder
+    s = train_world_encoder(_abs(root, w['out']), _abs(root, e['out']), epochs=args.epochs or e.get('epochs', 6), stride=e.get('stride', 2),
+                            width=e.get('frame_width', 64), height=e.get('frame_height', 48), seed=e.get('seed', 0),
+                            progress=not args.quiet, force=args.force)
+    h = s['held_out']
+    print(f"encoder in {e['out']}: {s['pairs']} pairs, {s['steps']} steps, loss {s['final_loss']:.3f}; held-out step accuracy "
+          f"{h['step_accuracy']:.3f} (chance {h['chance']:.3f}) [{s['train_seconds']:.0f} s]")
+    return 0
+
+def load_profile_encoder(root: Path, cfg: dict):
+    "The frame–text encoder a profile's `espa.encoder` section names (None for `kind: none`)."
+    e = (cfg.get('espa') or {}).get('encoder') or {}
+    kind = e.get('kind', 'none')
+    from route2step.encoders import OpenClipEncoder
+    if kind == 'tiny_clip': return OpenClipEncoder.load(_abs(root, e['out']))
+    if kind == 'open_clip': return OpenClipEncoder(e.get('model', 'ViT-L-14-quickgelu'), checkpoint=_abs(root, e['checkpoint']))
+    if kind == 'none': return None
+    raise ValueError(f"{cfg['_path']}: espa.encoder.kind must be tiny_clip, open_clip or none, got {kind!r}")
+
+def cmd_espa(args) -> int:
+    from route2step.data import load_split
+    from route2step.espa import ESPAConfig, espa_split
+    root, cfg = _repo_and_profile(args)
+    w = world_settings(cfg)
+    if args.episodes: ep_path = Path(args.episodes)
+    elif w: ep_path = _abs(root, w['out']) / 'datasets' / 'R2R_embedded' / args.split / f"{args.split}.json.gz"
+    else: raise ValueError(f"profile {cfg['profile']} has no embedded world: give --episodes (an R2R-CE split file)")
+    sp = load_split(ep_path, args.gt)
+    steps = None
+    if args.steps == 'ground-truth':
+        from route2step.worlds import read_steps
+        sf = ep_path.with_name(ep_path.name.replace('.json.gz', '_steps.json'))
+        if not sf.exists(): raise FileNotFoundError(f"{sf}: no ground-truth steps beside {ep_path.name} (use --steps normalized)")
+        steps = {k: list(v.sub_instructions) for k, v in read_steps(sf).items()}
+    enc = None if args.no_encoder else load_profile_encoder(root, cfg)
+    env = None
+    if enc is not None:
+        from route2step.sim import make_env
+        e = cfg['espa']['encoder']
+        env = make_env(cfg.get('simulator', 'embedded'), scenes_dir=_abs(root, w['out']) / 'scene_datasets' if w else _abs(root, cfg['data_root']) / 'scene_datasets',
+                       width=e.get('frame_width', 64), height=e.get('frame_height', 48))
+    kw = {k: v for k, v in (cfg.get('espa') or {}).items() if k in ESPAConfig.__dataclass_fields__}
+    out = Path(args.out) if args.out else root / cfg['run_dir'] / 'espa' / f"{args.split}_{args.steps}.jsonl"
+    counts = espa_split(sp.episodes, sp.trajectories, out, steps=steps, encoder=enc, env=env, config=ESPAConfig(**kw),
+                        progress=not args.quiet, limit=args.limit)
+    print(f"{out}: {counts['aligned']} aligned, {counts['skipped']} already done, failed: {counts['failed'] or 'none'}")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #8b6a6616
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
     nbs = sorted((root / 'nbs' / 'paper').glob('*.ipynb'))
@@ -147,9 +209,11 @@ def cmd_reproduce(args) -> int:
     out_dir = root / 'runs' / cfg['profile'] / 'notebooks'
     out_dir.mkdir(parents=True, exist_ok=True)
     nbs = paper_notebooks(root, args.notebook)
-    if world_settings(cfg):                               # the stage every embedded-profile notebook reads
+    if world_settings(cfg):                               # the stages every embedded-profile notebook reads
         from types import SimpleNamespace
         rc = cmd_world(SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
+        if rc: return rc
+        rc = cmd_encoder_train(SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
         if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
@@ -167,7 +231,7 @@ def cmd_reproduce(args) -> int:
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
     return 0
 
-# %% ../nbs/90_cli.ipynb #8b6a6616
+# %% ../nbs/90_cli.ipynb #45587699
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -220,6 +284,29 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument('--force', action='store_true', help='rebuild even if an identical world exists')
     w.add_argument('--quiet', action='store_true', help='no progress bar')
     w.set_defaults(func=cmd_world)
+
+    enc = sub.add_parser('encoder', help="E-SPA's frame-text encoder: train the embedded profile's small CLIP")
+    esub = enc.add_subparsers(dest='encoder_command', metavar='ACTION')
+    et = esub.add_parser('train', help="train the profile's small CLIP on its world's train split (skipped when already trained)",
+                         description="Train the embedded profile's small CLIP (frames of the train split's expert paths with captions "
+                                     "from the house descriptions) and report its held-out semantic step accuracy.")
+    et.add_argument('--profile', default='embedded'); et.add_argument('--epochs', type=int)
+    et.add_argument('--force', action='store_true'); et.add_argument('--quiet', action='store_true')
+    et.set_defaults(func=cmd_encoder_train)
+
+    es = sub.add_parser('espa', help='E-SPA: align the sub-instructions of a split to its trajectories (JSONL, resumable)',
+                        description="Run E-SPA over a split: steps normalised from each instruction (the paper's pipeline) or the "
+                                    "ground-truth steps; semantic costs from the profile's encoder; one record per instruction.")
+    es.add_argument('--profile', default='embedded')
+    es.add_argument('--split', default='val_unseen', help='split of the profile\'s world (default val_unseen)')
+    es.add_argument('--episodes', help='an R2R-CE episodes file instead of the world\'s split')
+    es.add_argument('--gt', help='its gt file (default: beside it)')
+    es.add_argument('--steps', choices=['normalized', 'ground-truth'], default='normalized')
+    es.add_argument('--no-encoder', action='store_true', help='leave the semantic term out (no frames needed)')
+    es.add_argument('--out', help='output JSONL (default runs/<profile>/espa/<split>_<steps>.jsonl)')
+    es.add_argument('--limit', type=int, help='only the first N episodes')
+    es.add_argument('--quiet', action='store_true')
+    es.set_defaults(func=cmd_espa)
 
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")

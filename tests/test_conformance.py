@@ -96,3 +96,14 @@ def test_alignment_over_a_real_trajectory(r2r):
     wps = semantic_waypoints(tr, al)
     assert wps[-1] == tr.pose(tr.T - 1)
     assert [al.active_index(t) for t in (0, tr.T - 1)] == [0, 2]
+
+
+def test_fgr2r_projects_onto_every_r2r_ce_trajectory(shared_data, r2r):
+    "Every joined FG-R2R instruction maps onto its R2R-CE gt trajectory: monotone, non-empty segments covering every frame."
+    from route2step.mapping import map_annotations
+    j = join_annotations(r2r.episodes, read_fgr2r(shared_data / 'fgr2r/FGR2R_val_unseen.json'))
+    rep = map_annotations(j.joined, r2r.episodes.by_id(), r2r.trajectories)
+    assert rep.counts() == {'mapped': 1839}
+    for eid, al in rep.alignments.items():
+        assert al.T == r2r.trajectories[eid].T and al.n == len(j.joined[eid].sub_instructions)
+        assert all(x < y for x, y in zip(al.boundaries, al.boundaries[1:]))

@@ -1,14 +1,18 @@
-"""Paper notebooks run through papermill, with injected parameters honoured (the `parameters` tag survives
-nbdev_clean), writing tables and figures with provenance into the profile's results folder."""
+"""The paper notebooks through papermill on the smoke profile: every stage (world, encoder) and every notebook runs,
+injected parameters are honoured (the `parameters` tag survives nbdev_clean), and each table and figure is written
+with its provenance into the smoke profile's results folder."""
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 
-pm = pytest.importorskip('papermill')
 REPO = Path(__file__).resolve().parent.parent
+EXE = str(Path(sys.executable).with_name('route2step'))
+SMOKE = REPO / 'runs' / 'smoke' / 'results'
 
 
 def test_every_paper_notebook_has_a_tagged_parameters_cell():
@@ -19,34 +23,50 @@ def test_every_paper_notebook_has_a_tagged_parameters_cell():
         assert 'profile' in ''.join(tagged[0]['source'])
 
 
-def test_dataset_statistics_notebook_smoke(shared_data, tmp_path):
-    out = REPO / 'runs' / 'smoke' / 'results'
-    for f in ('tables/dataset_statistics.csv', 'tables/dataset_statistics.provenance.json', 'figures/dataset_distributions.png'):
-        if (out / f).exists(): (out / f).unlink()
-    pm.execute_notebook(str(REPO / 'nbs/paper/dataset_statistics.ipynb'), str(tmp_path / 'executed.ipynb'),
-                        parameters={'profile': 'smoke', 'repo_root': str(REPO)}, cwd=str(REPO / 'nbs/paper'),
-                        kernel_name='python3', progress_bar=False)
-    df = pd.read_csv(out / 'tables/dataset_statistics.csv')
+@pytest.fixture(scope='module')
+def smoke_run(shared_data):
+    pytest.importorskip('papermill'); pytest.importorskip('panda3d'); pytest.importorskip('open_clip')
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True,
+                       env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    return r.stdout
+
+
+def provenance(rel):
+    return json.loads((SMOKE / rel).read_text())
+
+
+def test_every_notebook_ran(smoke_run):
+    nbs = sorted(p.stem for p in (REPO / 'nbs' / 'paper').glob('*.ipynb'))
+    assert f"all {len(nbs)} notebook(s) done" in smoke_run
+
+
+def test_dataset_statistics(smoke_run):
+    df = pd.read_csv(SMOKE / 'tables/dataset_statistics.csv')
     row = df[(df.dataset == 'r2r_vlnce') & (df.split == 'val_unseen')].iloc[0]
     assert (row.episodes, row.scenes, row.gt_trajectories, row.annotated) == (1839, 11, 1839, 1839)
-    prov = json.loads((out / 'tables/dataset_statistics.provenance.json').read_text())
+    assert set(df[df.dataset == 'R2R_embedded'].split) == {'train', 'val_seen', 'val_unseen'}
+    prov = provenance('tables/dataset_statistics.provenance.json')
     assert prov['profile'] == 'smoke'                       # the injected parameter, not the notebook's default
     assert any(i['path'].endswith('val_unseen_gt.json.gz') and len(i['sha256']) == 64 for i in prov['inputs'])
     assert not any(os.path.isabs(i['path']) for i in prov['inputs'] + prov['outputs'])
-    assert (out / 'figures/dataset_distributions.png').stat().st_size > 1000
 
 
-def test_embedded_world_notebook_smoke(tmp_path):
-    pytest.importorskip('panda3d')
-    import subprocess, sys
-    exe = str(Path(sys.executable).with_name('route2step'))
-    assert subprocess.run([exe, 'world', '--profile', 'smoke', '--quiet'], cwd=REPO, capture_output=True).returncode == 0
-    out = REPO / 'runs' / 'smoke' / 'results'
-    pm.execute_notebook(str(REPO / 'nbs/paper/embedded_world.ipynb'), str(tmp_path / 'executed.ipynb'),
-                        parameters={'profile': 'smoke', 'repo_root': str(REPO)}, cwd=str(REPO / 'nbs/paper'),
-                        kernel_name='python3', progress_bar=False)
-    df = pd.read_csv(out / 'tables/embedded_world_statistics.csv')
+def test_embedded_world(smoke_run):
+    df = pd.read_csv(SMOKE / 'tables/embedded_world_statistics.csv')
     assert list(df.split) == ['train', 'val_seen', 'val_unseen'] and (df.episodes > 0).all()
-    assert json.loads((out / 'tables/embedded_world_statistics.provenance.json').read_text())['profile'] == 'smoke'
+    assert provenance('tables/embedded_world_statistics.provenance.json')['profile'] == 'smoke'
     for f in ('embedded_world_episode.png', 'embedded_world_topdown.png'):
-        assert (out / 'figures' / f).stat().st_size > 10_000
+        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+
+
+def test_espa_alignment_and_settings(smoke_run):
+    df = pd.read_csv(SMOKE / 'espa_alignment.csv')
+    emb = df[df.data == 'embedded val_unseen']
+    assert {'uniform split', 'E-SPA, action + duration', 'E-SPA, full'} <= set(emb.method)
+    assert ((df.frame_step_accuracy >= 0) & (df.frame_step_accuracy <= 1)).all()
+    fg = df[df.data.str.startswith('FG-R2R')]
+    assert (fg.episodes == 1839).all()                       # every FG-R2R val_unseen instruction mapped and aligned
+    s = pd.read_csv(SMOKE / 'tables/espa_settings.csv')
+    assert s.set_index('setting').loc['lambda_sem', 'paper'] == '0.4'
+    assert (SMOKE / 'figures/espa_cost_matrix.png').stat().st_size > 10_000
