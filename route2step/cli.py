@@ -18,7 +18,8 @@ from . import __version__
 
 # %% auto #0
 __all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
-           'load_profile_encoder', 'cmd_espa', 'paper_notebooks', 'cmd_reproduce', 'build_parser', 'main']
+           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'paper_notebooks', 'cmd_reproduce', 'build_parser',
+           'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -190,6 +191,26 @@ def cmd_espa(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #8b6a6616
+def cmd_perturb(args) -> int:
+    from route2step.data import load_split
+    from route2step.embedded import EmbeddedEnv
+    from route2step.perturb import build_query_set
+    from route2step.worlds import read_steps
+    root, cfg = _repo_and_profile(args)
+    w = world_settings(cfg)
+    if w is None: print(f"profile {cfg['profile']} has no embedded world: off-path queries of real data need habitat-sim (see README)"); return 0
+    d = _abs(root, w['out']) / 'datasets' / 'R2R_embedded' / args.split
+    sp, truth = load_split(d / f"{args.split}.json.gz"), read_steps(d / f"{args.split}_steps.json")
+    out = Path(args.out) if args.out else root / cfg['run_dir'] / 'probe' / f"{args.split}_offpath.jsonl"
+    env = EmbeddedEnv(_abs(root, w['out']) / 'scene_datasets', render=False)
+    eps = sp.episodes[:args.limit] if args.limit else sp.episodes
+    stats = build_query_set(env, eps, sp.trajectories, truth, out, seed=args.seed, progress=not args.quiet)
+    env.close()
+    acc = ', '.join(f"{k} {v['accepted']}/{v['attempted']}" for k, v in stats.items())
+    print(f"{out}: {sum(v['accepted'] for v in stats.values())} queries ({acc} accepted)")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #45587699
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
     nbs = sorted((root / 'nbs' / 'paper').glob('*.ipynb'))
@@ -215,6 +236,8 @@ def cmd_reproduce(args) -> int:
         if rc: return rc
         rc = cmd_encoder_train(SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
         if rc: return rc
+        rc = cmd_perturb(SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
+        if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
     for i, nb in enumerate(nbs, 1):
@@ -231,7 +254,7 @@ def cmd_reproduce(args) -> int:
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
     return 0
 
-# %% ../nbs/90_cli.ipynb #45587699
+# %% ../nbs/90_cli.ipynb #d9aa9ac9
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -307,6 +330,16 @@ def build_parser() -> argparse.ArgumentParser:
     es.add_argument('--limit', type=int, help='only the first N episodes')
     es.add_argument('--quiet', action='store_true')
     es.set_defaults(func=cmd_espa)
+
+    pq = sub.add_parser('perturb', help='off-path query sets: controlled perturbations with oracle reconnection (for the MIA probe)',
+                        description="For every aligned segment of a split, perturb an interior expert state (heading deviation, lateral "
+                                    "detour, short backtrack, zigzag loop), reconnect with the oracle, and keep the perturbation and "
+                                    "reconnection poses as queries whose active step is the segment's.")
+    pq.add_argument('--profile', default='embedded'); pq.add_argument('--split', default='val_unseen')
+    pq.add_argument('--seed', type=int, default=0); pq.add_argument('--limit', type=int, help='only the first N episodes')
+    pq.add_argument('--out', help='output JSONL (default runs/<profile>/probe/<split>_offpath.jsonl)')
+    pq.add_argument('--quiet', action='store_true')
+    pq.set_defaults(func=cmd_perturb)
 
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")

@@ -13,7 +13,8 @@ from .core import Alignment, Trajectory
 from .data import SubPathAnnotation
 
 # %% auto #0
-__all__ = ['MappingError', 'project_chunks', 'MappingReport', 'map_annotations']
+__all__ = ['MappingError', 'project_chunks', 'MappingReport', 'map_annotations', 'rotation_span', 'refine_turn_boundaries',
+           'map_and_refine']
 
 # %% ../nbs/24_mapping.ipynb #a00a8e27
 class MappingError(ValueError):
@@ -54,3 +55,52 @@ def map_annotations(joined: dict[str, SubPathAnnotation], episodes: dict, trajec
         try: rep.alignments[eid] = project_chunks(ann, episodes[eid].reference_path, trajectories[eid])
         except MappingError as e: rep.failed.setdefault(e.reason, []).append(eid)
     return rep
+
+# %% ../nbs/24_mapping.ipynb #b1aac8ea
+from .core import TURN_LEFT, TURN_RIGHT
+
+def rotation_span(actions, b: int) -> tuple[int, int, int] | None:
+    "The run [s, e) of turn actions containing frame b or ending at it, with its net turn (+ left), or None."
+    a = np.asarray(actions)
+    T = len(a)
+    turn = (a == TURN_LEFT) | (a == TURN_RIGHT)
+    if b < T and turn[b]: s = e = b
+    elif b > 0 and turn[b - 1]: s = e = b - 1
+    else: return None
+    while s > 0 and turn[s - 1]: s -= 1
+    while e < T and turn[e]: e += 1
+    net = int(np.sum(a[s:e] == TURN_LEFT) - np.sum(a[s:e] == TURN_RIGHT))
+    return s, e, net
+
+def refine_turn_boundaries(alignment: Alignment, trajectory: Trajectory, intents) -> tuple[Alignment, int]:
+    "The alignment with rotation spans reassigned (see above), and how many boundaries moved."
+    b = list(alignment.boundaries)
+    n, moved = alignment.n, 0
+    def needs(k, net):
+        it = set(intents[k])
+        if not net: return bool(it & {'Left', 'Right'})
+        return ('Left' if net > 0 else 'Right') in it or it >= {'Left', 'Right'}
+    for k in range(1, n):
+        span = rotation_span(trajectory.actions, b[k])
+        if span is None: continue
+        s, e, net = span
+        prev_needs, next_needs = needs(k - 1, net), needs(k, net)
+        if prev_needs and next_needs: new = (s + e) // 2
+        elif next_needs: new = s
+        elif prev_needs: new = e
+        else: continue
+        new = min(max(new, b[k - 1] + 1), b[k + 1] - 1)
+        if new != b[k]: b[k] = new; moved += 1
+    return Alignment(alignment.sub_instructions, tuple(b)), moved
+
+# %% ../nbs/24_mapping.ipynb #ccbd5d2e
+def map_and_refine(joined: dict, episodes: dict, trajectories: dict, processor=None) -> tuple[MappingReport, dict]:
+    "Projected and turn-refined alignments, with counts of boundaries and of those the refinement moved."
+    from route2step.steps import StepProcessor
+    processor = processor or StepProcessor()
+    rep = map_annotations(joined, episodes, trajectories)
+    refined, total, moved = {}, 0, 0
+    for eid, al in rep.alignments.items():
+        r, m = refine_turn_boundaries(al, trajectories[eid], processor.intents(al.sub_instructions))
+        refined[eid] = r; total += al.n - 1; moved += m
+    return MappingReport(refined, rep.failed), {'boundaries': total, 'moved_by_turn_refinement': moved}

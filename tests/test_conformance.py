@@ -104,6 +104,12 @@ def test_fgr2r_projects_onto_every_r2r_ce_trajectory(shared_data, r2r):
     j = join_annotations(r2r.episodes, read_fgr2r(shared_data / 'fgr2r/FGR2R_val_unseen.json'))
     rep = map_annotations(j.joined, r2r.episodes.by_id(), r2r.trajectories)
     assert rep.counts() == {'mapped': 1839}
+    from route2step.mapping import map_and_refine
+    refined, counts = map_and_refine(j.joined, r2r.episodes.by_id(), r2r.trajectories)
+    assert counts['boundaries'] == sum(al.n - 1 for al in rep.alignments.values()) == 4848
+    assert 0 < counts['moved_by_turn_refinement'] < counts['boundaries']          # 603 here
+    for al in list(rep.alignments.values()) + list(refined.alignments.values()):
+        assert al.boundaries[0] == 0 and all(x < y for x, y in zip(al.boundaries, al.boundaries[1:]))
     for eid, al in rep.alignments.items():
         assert al.T == r2r.trajectories[eid].T and al.n == len(j.joined[eid].sub_instructions)
         assert all(x < y for x, y in zip(al.boundaries, al.boundaries[1:]))

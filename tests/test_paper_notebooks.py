@@ -70,3 +70,21 @@ def test_espa_alignment_and_settings(smoke_run):
     s = pd.read_csv(SMOKE / 'tables/espa_settings.csv')
     assert s.set_index('setting').loc['lambda_sem', 'paper'] == '0.4'
     assert (SMOKE / 'figures/espa_cost_matrix.png').stat().st_size > 10_000
+
+
+def test_mapping_accuracy_and_off_path_probe(smoke_run):
+    m = pd.read_csv(SMOKE / 'mapping_accuracy.csv')
+    emb = m[m.data.str.startswith('embedded')].set_index(['data', 'method'])
+    for split in ('train', 'val_unseen'):
+        plain = emb.loc[(f'embedded {split} (FG-R2R format)', 'projection')]
+        refined = emb.loc[(f'embedded {split} (FG-R2R format)', 'projection + turn refinement')]
+        assert refined.boundary_error_frames <= plain.boundary_error_frames       # refinement never hurts here
+        assert plain.failed == 0
+    fg = m[m.data.str.startswith('FG-R2R')].iloc[0]
+    assert fg.instructions == 1839 and 0 < fg.moved_by_refinement < fg.boundaries
+    q = pd.read_csv(SMOKE / 'tables/off_path_queries.csv').set_index('perturbation')
+    assert q.loc['all', 'accepted'] > 0 and 0 < q.loc['all', 'acceptance_rate'] <= 1
+    p = pd.read_csv(SMOKE / 'tables/probe_reference_predictors.csv').set_index('predictor')
+    assert p.loc['oracle', 'on-path'] == 100.0 and p.loc['oracle', 'deviated'] == 100.0
+    assert p.loc['word-dropout paraphrase (p = 0.3)', 'on-path'] > 80
+    assert (SMOKE / 'figures/off_path_examples.png').stat().st_size > 10_000
