@@ -32,3 +32,19 @@ espa:
     stride: 2
     frame_width: 64
     frame_height: 48
+# MIA / MAG supervised fine-tuning (route2step train): tiny Qwen2.5-VL models trained from scratch on the world's
+# train split with its step annotations (the analogue of the paper's Landmark-RxR supervision), compact prompts,
+# 56x56 frames. The appendix's optimiser settings; a from-scratch learning rate.
+sft:
+  stages: [mia, mag]
+  template: compact
+  alignment: ground-truth
+  size: embedded
+  image_size: 56
+  frame_width: 64
+  frame_height: 48
+  seed: 0
+  mia: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  eval: {stride: 3, max_episodes: 50}

@@ -27,3 +27,19 @@ espa:
     checkpoint: ${ROUTE2STEP_DATA:-data}/models/clip/ViT-L-14.pt
     frame_width: 224
     frame_height: 224
+# MIA / MAG SFT as the appendix configures it: Qwen2.5-VL-3B-Instruct, frozen ViT, global batch 128 on 4 GPUs
+# (8 per device x 4 accumulation steps x 4 ranks), lr 1e-5 for expert-path initialisation, bf16, DeepSpeed ZeRO-3.
+# Launch: torchrun --nproc_per_node 4 -m route2step.cli train --profile paper --module mia
+sft:
+  stages: []
+  template: released
+  alignment: espa
+  base_model: ${ROUTE2STEP_DATA:-data}/models/Qwen2.5-VL-3B-Instruct
+  image_size: 448
+  frame_width: 640
+  frame_height: 480
+  mia: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
+  mag: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
+  unified: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
+  # the corrective stage (expert-path + corrective samples) continues from the expert-path checkpoints at 5e-6
+  corrective: {learning_rate: 0.000005}

@@ -23,3 +23,16 @@ espa:
     stride: 4
     frame_width: 64
     frame_height: 48
+sft:
+  stages: [mia, mag]
+  template: compact
+  alignment: ground-truth
+  size: smoke
+  image_size: 56
+  frame_width: 64
+  frame_height: 48
+  seed: 0
+  mia: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  mag: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  unified: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  eval: {stride: 10, max_episodes: 2}

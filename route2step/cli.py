@@ -18,8 +18,8 @@ from . import __version__
 
 # %% auto #0
 __all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
-           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'paper_notebooks', 'cmd_reproduce', 'build_parser',
-           'main']
+           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'paper_notebooks', 'cmd_reproduce',
+           'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -211,6 +211,18 @@ def cmd_perturb(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #45587699
+def cmd_train(args) -> int:
+    from route2step.sft import train_stage
+    root, cfg = _repo_and_profile(args)
+    h = train_stage(root, cfg, args.module, out_dir=args.out, max_steps=args.max_steps, ddp_backend=args.ddp_backend,
+                    force=args.force, progress=not args.quiet)
+    if h:
+        losses = [x['loss'] for x in h.get('history', []) if 'loss' in x]
+        print(f"{args.module}: {h.get('samples')} samples, world size {h.get('world_size')}, loss {losses[0] if losses else float('nan'):.3f} -> "
+              f"{losses[-1] if losses else float('nan'):.3f}, {h.get('samples_per_s', 0):.1f} samples/s [{h.get('seconds', 0):.0f} s]")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #d9aa9ac9
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
     nbs = sorted((root / 'nbs' / 'paper').glob('*.ipynb'))
@@ -238,6 +250,9 @@ def cmd_reproduce(args) -> int:
         if rc: return rc
         rc = cmd_perturb(SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
         if rc: return rc
+        for module in (cfg.get('sft') or {}).get('stages', []):
+            rc = cmd_train(SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
+            if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
     for i, nb in enumerate(nbs, 1):
@@ -254,7 +269,7 @@ def cmd_reproduce(args) -> int:
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
     return 0
 
-# %% ../nbs/90_cli.ipynb #d9aa9ac9
+# %% ../nbs/90_cli.ipynb #6f698094
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -341,6 +356,15 @@ def build_parser() -> argparse.ArgumentParser:
     pq.add_argument('--quiet', action='store_true')
     pq.set_defaults(func=cmd_perturb)
 
+    t = sub.add_parser('train', help='train MIA, MAG or the unified baseline (expert-path initialisation; HF Trainer; resumable)',
+                       description="Supervised fine-tuning of one module on the profile's train split: D_E samples, vision tower frozen, "
+                                   "merger and language model trained. Works under torchrun/accelerate; --ddp-backend gloo on CPUs.")
+    t.add_argument('--profile', default='embedded'); t.add_argument('--module', choices=['mia', 'mag', 'unified'], required=True)
+    t.add_argument('--max-steps', type=int, help="override the profile's max_steps"); t.add_argument('--out', help='run folder')
+    t.add_argument('--ddp-backend', choices=['gloo', 'nccl'], help='DDP backend when launched by torchrun')
+    t.add_argument('--force', action='store_true'); t.add_argument('--quiet', action='store_true')
+    t.set_defaults(func=cmd_train)
+
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
@@ -364,3 +388,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, KeyError) as e:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
+
+# %% ../nbs/90_cli.ipynb #f09767e3
+if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
+    sys.exit(main())

@@ -19,7 +19,7 @@ from typing import Any, Callable
 from .core import atomic_write
 
 # %% auto #0
-__all__ = ['LLMError', 'Endpoint', 'chat_json']
+__all__ = ['LLMError', 'Endpoint', 'chat_json', 'chat_text']
 
 # %% ../nbs/20_llm.ipynb #78abd619
 class LLMError(RuntimeError):
@@ -79,3 +79,20 @@ def chat_json(ep: Endpoint, system: str, user: str, *, validate: Callable[[Any],
         except (json.JSONDecodeError, ValueError) as e: last = f"answer is not the JSON asked for ({e})"
         time.sleep(min(2.0, 0.2 * 2 ** attempt))
     raise LLMError(f"{ep.base_url} ({ep.model}): no valid answer after {ep.max_retries} tries; last: {last}")
+
+# %% ../nbs/20_llm.ipynb #ca0b0359
+def chat_text(ep: Endpoint, messages: list[dict], *, temperature: float = 0.0, max_tokens: int = 256, seed: int | None = None) -> str:
+    "The reply text of an OpenAI-compatible chat endpoint to `messages` (bounded retries; LLMError when all fail)."
+    payload = {'model': ep.model, 'temperature': temperature, 'max_tokens': max_tokens, 'messages': messages}
+    if seed is not None: payload['seed'] = seed
+    last = None
+    for attempt in range(ep.max_retries):
+        try:
+            reply = _post(ep, payload)
+            text = reply['choices'][0]['message']['content']
+            if not isinstance(text, str): raise TypeError(f"content is {type(text).__name__}")
+            return text
+        except (urllib.error.URLError, TimeoutError, ConnectionError, OSError) as e: last = f"{type(e).__name__}: {e}"
+        except (KeyError, IndexError, TypeError, json.JSONDecodeError) as e: last = f"malformed response ({type(e).__name__}: {e})"
+        time.sleep(min(2.0, 0.2 * 2 ** attempt))
+    raise LLMError(f"{ep.base_url} ({ep.model}): no valid reply after {ep.max_retries} tries; last: {last}")

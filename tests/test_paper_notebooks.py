@@ -88,3 +88,13 @@ def test_mapping_accuracy_and_off_path_probe(smoke_run):
     assert p.loc['oracle', 'on-path'] == 100.0 and p.loc['oracle', 'deviated'] == 100.0
     assert p.loc['word-dropout paraphrase (p = 0.3)', 'on-path'] > 80
     assert (SMOKE / 'figures/off_path_examples.png').stat().st_size > 10_000
+
+
+def test_module_training_and_configuration(smoke_run):
+    t = pd.read_csv(SMOKE / 'tables/module_training.csv').set_index('module')
+    assert set(t.index) == {'MIA', 'MAG'} and (t.queries > 0).all()
+    assert ((t['value'] >= 0) & (t['value'] <= 100)).all() and (t['baseline value'] >= 0).all()
+    c = pd.read_csv(SMOKE / 'tables/training_configuration.csv').set_index('configuration')
+    assert c.loc['Weight decay', 'paper (MIA and MAG)'] == c.loc['Weight decay', 'code, paper profile (MIA)'] == '0.1'
+    assert c.loc['Global batch size', 'code, paper profile (MIA)'] == '128'
+    assert (SMOKE / 'figures/module_training_curves.png').stat().st_size > 5_000
