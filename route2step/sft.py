@@ -220,7 +220,7 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
                                                        'config': asdict(config)}, indent=1))
     return {'final': final, 'history': hist, 'counts': counts, 'seconds': secs, 'world_size': args.world_size}
 
-# %% ../nbs/32_sft.ipynb #ef587a6e
+# %% ../nbs/32_sft.ipynb #f1840d7b
 def eval_mia_on_path(mia, episodes, trajectories: dict, alignments: dict, frame_source: FrameSource, encoder=None,
                      stride: int = 3, max_episodes: int | None = None) -> dict:
     "Strict on-path accuracy (%) of MIA over expert frames, and the always-first-step baseline."
@@ -250,7 +250,7 @@ def eval_mag_next_action(mag, episodes, trajectories: dict, alignments: dict, fr
             hit += acts[0] == tr.actions[t]; fwd += tr.actions[t] == MOVE_FORWARD; n += 1
     return {'queries': n, 'accuracy': 100.0 * hit / max(n, 1), 'baseline_always_forward': 100.0 * fwd / max(n, 1)}
 
-# %% ../nbs/32_sft.ipynb #27fdb823
+# %% ../nbs/32_sft.ipynb #258ccfd8
 def stage_settings(cfg: dict, module: str) -> dict:
     "The resolved `sft` settings of a profile for `module`."
     s = dict(cfg.get('sft') or {})
