@@ -17,7 +17,7 @@ import pandas as pd
 from . import __version__
 
 # %% auto #0
-__all__ = ['cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
+__all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'paper_notebooks', 'cmd_reproduce',
            'build_parser', 'main']
 
@@ -223,6 +223,11 @@ def cmd_train(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #d9aa9ac9
+# The profile sections a paper notebook reads; a profile without them (the paper profile has no embedded world) skips
+# the notebook with a message rather than failing in it.
+NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
+                     'off_path_examples': ['world'], 'module_training': ['world', 'sft']}
+
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
     nbs = sorted((root / 'nbs' / 'paper').glob('*.ipynb'))
@@ -258,6 +263,10 @@ def cmd_reproduce(args) -> int:
     for i, nb in enumerate(nbs, 1):
         t0 = time.time()
         dest = out_dir / nb.name
+        missing = [k for k in NOTEBOOK_REQUIRES.get(nb.stem, []) if not cfg.get(k)]
+        if missing:
+            print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (profile {cfg['profile']} has no {', '.join(missing)} section)", flush=True)
+            continue
         print(f"[{i}/{len(nbs)}] {nb.relative_to(root)} ...", flush=True)
         try:
             pm.execute_notebook(str(nb), str(dest), parameters={'profile': cfg['profile'], 'repo_root': str(root)},
