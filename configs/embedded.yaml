@@ -36,7 +36,7 @@ espa:
 # train split with its step annotations (the analogue of the paper's Landmark-RxR supervision), compact prompts,
 # 56x56 frames. The appendix's optimiser settings; a from-scratch learning rate.
 sft:
-  stages: [mia, mag]
+  stages: [mia, mag, unified]
   template: compact
   alignment: ground-truth
   size: embedded
@@ -46,5 +46,18 @@ sft:
   seed: 0
   mia: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   mag: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 400, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 3, max_episodes: 50}
+# Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
+# Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
+# from the expert-path ones (D_E replay 1:1); evaluation on an evenly spread val_unseen subset with a 150-step limit
+# (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
+variants:
+  rollout_episodes: 64
+  rollouts: {n_rollouts: 3, temperature: 0.5, horizon_factor: 2.0, horizon_pad: 6}
+  replay: 1.0
+  finetune: {max_steps: 120, batch_size: 32, learning_rate: 0.0005, save_steps: 40, logging_steps: 10}
+  eval_split: val_unseen
+  eval_episodes: 60
+  max_steps: 150
+  workers: 2

@@ -24,7 +24,7 @@ espa:
     frame_width: 64
     frame_height: 48
 sft:
-  stages: [mia, mag]
+  stages: [mia, mag, unified]
   template: compact
   alignment: ground-truth
   size: smoke
@@ -36,3 +36,11 @@ sft:
   mag: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
   unified: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
   eval: {stride: 10, max_episodes: 2}
+variants:
+  rollout_episodes: 2
+  rollouts: {n_rollouts: 2}
+  finetune: {max_steps: 2, batch_size: 2, learning_rate: 0.001, save_steps: 2, logging_steps: 1}
+  eval_split: val_unseen
+  eval_episodes: 3
+  max_steps: 20
+  workers: 1

@@ -18,8 +18,8 @@ from . import __version__
 
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
-           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'paper_notebooks', 'cmd_reproduce',
-           'build_parser', 'main']
+           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
+           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -223,10 +223,50 @@ def cmd_train(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #d9aa9ac9
+def _shard(text: str | None):
+    if text is None: return None
+    try: i, n = (int(x) for x in text.split('/'))
+    except ValueError: raise ValueError(f"--shard must look like i/n (e.g. 0/4), got {text!r}") from None
+    return i, n
+
+def cmd_rollouts(args) -> int:
+    from route2step.variants import collect_rollouts
+    root, cfg = _repo_and_profile(args)
+    acc = collect_rollouts(root, cfg, progress=not args.quiet, workers=args.workers)
+    a = acc['action_level_samples']
+    print(f"rollouts: {acc['episodes']} episodes, {acc['segments']} segments ({acc['segments_needing_intervention']} needed an intervention), "
+          f"ordinary success {acc['ordinary_success_rate']:.1f}%; D_S {acc['state_level_samples']['D_S']} state samples, "
+          f"D_A {a['D_A (selective, Recovering only)']} / DAgger {a['DAgger (conventional, every policy state)']} action samples "
+          f"-> {cfg['run_dir']}/rollouts/supervision_account.json")
+    return 0
+
+def cmd_variants(args) -> int:
+    from route2step.variants import checkpoints_needed, train_checkpoint, variant_settings, CHECKPOINTS
+    root, cfg = _repo_and_profile(args)
+    names = args.variant or variant_settings(cfg)['names']
+    for c in checkpoints_needed(names):
+        if c not in CHECKPOINTS: continue          # expert-path initialisations come from `route2step train`
+        h = train_checkpoint(root, cfg, c, progress=not args.quiet, force=args.force)
+        print(f"{c}: {h.get('correction_samples')} correction + {h.get('replay_samples')} replayed D_E samples [{h.get('seconds', 0):.0f} s]")
+    return 0
+
+def cmd_evaluate(args) -> int:
+    from route2step.variants import evaluate_variant, variant_settings
+    from route2step.metrics import aggregate
+    root, cfg = _repo_and_profile(args)
+    names = args.variant or variant_settings(cfg)['names']
+    for n in names:
+        recs = evaluate_variant(root, cfg, n, shard=_shard(args.shard), workers=args.workers, progress=not args.quiet)
+        if recs:
+            a = aggregate(recs)
+            print(f"{n}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #6f698094
 # The profile sections a paper notebook reads; a profile without them (the paper profile has no embedded world) skips
 # the notebook with a message rather than failing in it.
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
-                     'off_path_examples': ['world'], 'module_training': ['world', 'sft']}
+                     'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['world', 'sft', 'variants']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
@@ -258,6 +298,10 @@ def cmd_reproduce(args) -> int:
         for module in (cfg.get('sft') or {}).get('stages', []):
             rc = cmd_train(SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
             if rc: return rc
+        if cfg.get('variants'):
+            for f in (cmd_rollouts, cmd_variants, cmd_evaluate):
+                rc = f(SimpleNamespace(profile=args.profile, variant=None, shard=None, workers=None, force=False, quiet=True))
+                if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
     for i, nb in enumerate(nbs, 1):
@@ -278,7 +322,7 @@ def cmd_reproduce(args) -> int:
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
     return 0
 
-# %% ../nbs/90_cli.ipynb #6f698094
+# %% ../nbs/90_cli.ipynb #5a57e652
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -374,6 +418,30 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument('--force', action='store_true'); t.add_argument('--quiet', action='store_true')
     t.set_defaults(func=cmd_train)
 
+    ro = sub.add_parser('rollouts', help='corrective rollouts on the train split: D_S, D_A, DAgger data and the supervision account',
+                        description="Geometry-grounded corrective rollouts with the expert-path MAG (stochastic rollouts per aligned "
+                                    "sub-instruction, one intervention-assisted rollout when all fail), then the level-separated "
+                                    "supervision (D_S for MIA, D_A for MAG, conventional DAgger for the baselines) and its account. Resumable.")
+    ro.add_argument('--profile', default='embedded'); ro.add_argument('--workers', type=int, help="worker processes (default: the profile's)")
+    ro.add_argument('--quiet', action='store_true')
+    ro.set_defaults(func=cmd_rollouts)
+
+    va = sub.add_parser('variants', help='fine-tune the correction checkpoints of the ablation variants from the expert-path ones',
+                        description="Train what the named variants need (default: the profile's list): mia+S, mag+A, mag+A_implicit, "
+                                    "mag+G, unified+SG. Cached by settings; resumable.")
+    va.add_argument('--profile', default='embedded'); va.add_argument('--variant', nargs='+', help='variant names (see route2step.variants.VARIANTS)')
+    va.add_argument('--force', action='store_true'); va.add_argument('--quiet', action='store_true')
+    va.set_defaults(func=cmd_variants)
+
+    ev = sub.add_parser('evaluate', help='evaluate variants on the evaluation split: one record per episode, resumable, sharded, parallel',
+                        description="Run each variant's agent on the profile's evaluation episodes; records go to runs/<profile>/eval/<variant>.jsonl "
+                                    "(a killed run resumes; under torchrun each rank takes its shard).")
+    ev.add_argument('--profile', default='embedded'); ev.add_argument('--variant', nargs='+', help='variant names (default: all of the profile)')
+    ev.add_argument('--shard', help='i/n: whole scenes dealt round robin (default: torchrun rank/world size, else 0/1)')
+    ev.add_argument('--workers', type=int, help="worker processes on this machine (default: the profile's)")
+    ev.add_argument('--quiet', action='store_true')
+    ev.set_defaults(func=cmd_evaluate)
+
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
@@ -398,6 +466,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 
-# %% ../nbs/90_cli.ipynb #f09767e3
+# %% ../nbs/90_cli.ipynb #7215fe55
 if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
     sys.exit(main())

@@ -76,7 +76,7 @@ def default_shard() -> tuple[int, int]:
     "(rank, world size) under torchrun, else (0, 1)."
     return int(os.environ.get('RANK', 0)), int(os.environ.get('WORLD_SIZE', 1))
 
-def _run_part(make_env, make_agent, episodes, out_path, max_steps, progress, label='') -> list[tuple[str, str]]:
+def _run_part(make_env, make_agent, episodes, out_path, max_steps, progress, label='', run=None) -> list[tuple[str, str]]:
     "Run `episodes` not yet in `out_path`; the (episode id, error) of those that failed (they stay missing)."
     store = RecordStore(out_path)
     todo = set(store.remaining(e.episode_id for e in episodes))
@@ -85,10 +85,10 @@ def _run_part(make_env, make_agent, episodes, out_path, max_steps, progress, lab
     try:
         try:
             from tqdm.auto import tqdm
-            it = tqdm([e for e in episodes if e.episode_id in todo], desc=f'evaluate{label}', disable=not progress)
+            it = tqdm([e for e in episodes if e.episode_id in todo], desc=label or 'evaluate', disable=not progress)
         except ImportError: it = [e for e in episodes if e.episode_id in todo]
         for e in it:
-            try: rec = run_episode(env, agent, e, max_steps)
+            try: rec = (run or run_episode)(env, agent, e, max_steps)
             except Exception as ex: failed.append((e.episode_id, f"{type(ex).__name__}: {ex}")); continue
             store.append(rec)
     finally:
@@ -100,8 +100,9 @@ def part_paths(out_path) -> list[Path]:
     return sorted(p.parent.glob(f"{p.stem}.part*.jsonl"))
 
 def evaluate(make_env: Callable, make_agent: Callable, episodes: Sequence[Episode], out_path, *, shard: tuple[int, int] | None = None,
-             workers: int = 1, max_steps: int = MAX_EPISODE_STEPS, progress: bool = True) -> list[dict]:
-    "Evaluate on `episodes` (this shard), resuming `out_path`; returns the shard's records in episode order."
+             workers: int = 1, max_steps: int = MAX_EPISODE_STEPS, progress: bool = True, run: Callable | None = None,
+             desc: str = 'evaluate') -> list[dict]:
+    "Evaluate on `episodes` (this shard), resuming `out_path`; returns the shard's records in episode order.\n\n    `run(env, agent, episode, max_steps) -> record` replaces `run_episode` (rollout collection uses the same runner)."
     shard = shard or default_shard()
     eps = shard_episodes(episodes, shard)
     out = Path(out_path); out.parent.mkdir(parents=True, exist_ok=True)
@@ -109,16 +110,27 @@ def evaluate(make_env: Callable, make_agent: Callable, episodes: Sequence[Episod
     todo = [e for e in eps if e.episode_id not in done]
     failed = []
     if workers <= 1:
-        failed = _run_part(make_env, make_agent, todo, out, max_steps, progress)
+        failed = _run_part(make_env, make_agent, todo, out, max_steps, progress, desc, run)
     elif todo:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor
         from concurrent.futures.process import BrokenProcessPool
         subs = [shard_episodes(todo, (k, workers)) for k in range(workers)]
         with ProcessPoolExecutor(workers, mp_context=mp.get_context('spawn')) as pool:
-            jobs = [pool.submit(_run_part, make_env, make_agent, s, out.with_name(f"{out.stem}.part{k}.jsonl"), max_steps, False, f' {k}')
-                    for k, s in enumerate(subs) if s]
+            jobs = [pool.submit(_run_part, make_env, make_agent, s, out.with_name(f"{out.stem}.part{k}.jsonl"), max_steps, False,
+                                f'{desc} {k}', run) for k, s in enumerate(subs) if s]
             try:
+                from concurrent.futures import wait
+                bar, lines = None, lambda: sum(len(p.read_bytes().splitlines()) for p in part_paths(out))
+                n0 = lines()
+                if progress:
+                    try:
+                        from tqdm.auto import tqdm
+                        bar = tqdm(total=len(todo), desc=f'{desc} ({workers} workers)')
+                    except ImportError: pass
+                while wait(jobs, timeout=1.0).not_done:
+                    if bar is not None: bar.n = lines() - n0; bar.refresh()
+                if bar is not None: bar.n = len(todo); bar.close()
                 for j in jobs: failed += j.result()
             except BrokenProcessPool as ex:
                 raise RuntimeError(f"{out}: an evaluation worker died ({ex}); the episodes it finished are kept in "
@@ -139,7 +151,7 @@ def evaluate(make_env: Callable, make_agent: Callable, episodes: Sequence[Episod
     order = {e.episode_id: k for k, e in enumerate(eps)}
     return sorted((r for r in read_records(out) if r['episode_id'] in order), key=lambda r: order[r['episode_id']])
 
-# %% ../nbs/41_evaluate.ipynb #8a8d6f63
+# %% ../nbs/41_evaluate.ipynb #913028f6
 def step_states(record: dict) -> list[str]:
     "The execution state behind each executed action (Normal when the agent has no interface)."
     states, cur = [], 'Normal'

@@ -204,6 +204,7 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
     ds = SampleDataset(samples, frame_source, processor, template)
     pad = processor.tokenizer.pad_token_id
     trainer = transformers.Trainer(model=model, args=args, train_dataset=ds, data_collator=lambda b: collate(b, pad))
+    if not progress: trainer.remove_callback(transformers.trainer_callback.PrinterCallback)   # quiet: no per-log prints either
     resume = any(out.glob('checkpoint-*'))
     t0 = time.time()
     trainer.train(resume_from_checkpoint=True if resume else None)

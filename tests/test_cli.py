@@ -19,7 +19,7 @@ def run(*args, cwd=None, env=None):
 def test_help_lists_every_stage():
     r = run('--help')
     assert r.returncode == 0
-    for cmd in ('stats', 'metrics', 'data', 'reproduce'):
+    for cmd in ('stats', 'metrics', 'data', 'reproduce', 'rollouts', 'variants', 'evaluate'):
         assert cmd in r.stdout
     for sub in (('stats', '--help'), ('metrics', '--help'), ('data', 'check', '--help'), ('reproduce', '--help')):
         r = run(*sub)

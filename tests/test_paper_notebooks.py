@@ -98,3 +98,23 @@ def test_module_training_and_configuration(smoke_run):
     assert c.loc['Weight decay', 'paper (MIA and MAG)'] == c.loc['Weight decay', 'code, paper profile (MIA)'] == '0.1'
     assert c.loc['Global batch size', 'code, paper profile (MIA)'] == '128'
     assert (SMOKE / 'figures/module_training_curves.png').stat().st_size > 5_000
+
+
+def test_level_separation_tables(smoke_run):
+    from route2step.variants import VARIANTS
+    a = pd.read_csv(SMOKE / 'tables/correction_allocation.csv')
+    assert list(a.variant) == [v for v, x in VARIANTS.items() if 'correction_allocation' in x.tables]
+    assert (a.SR_lo <= a.SR).all() and (a.SR <= a.SR_hi).all() and (a.episodes == 3).all()
+    acc = json.loads((REPO / 'runs/smoke/rollouts/supervision_account.json').read_text())
+    row = a.set_index('variant')
+    assert row.loc['expert_path', ['state_samples', 'action_samples']].tolist() == [0, 0]
+    assert row.loc['level_separated', 'state_samples'] == acc['state_level_samples']['D_S'] > 0
+    assert row.loc['level_separated', 'action_samples'] == acc['action_level_samples']['D_A (selective, Recovering only)']
+    assert row.loc['conventional_dagger', 'action_samples'] == acc['action_level_samples']['DAgger (conventional, every policy state)']
+    e = pd.read_csv(SMOKE / 'tables/execution_state.csv')
+    assert list(e.variant) == ['implicit_recovery', 'fixed_normal', 'level_separated']
+    assert list(e['m_t at inference']) == ['fixed Normal', 'fixed Normal', 'predicted']
+    o = pd.read_csv(SMOKE / 'tables/ordering.csv')
+    assert list(o.metric) == ['SR', 'SPL']
+    for f in ('level_separation.png', 'corrective_rollout.png'):
+        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
