@@ -21,7 +21,7 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv test test-notebooks test-pytest check-sync world reproduce bench data export clean-runs
+.PHONY: help venv test test-notebooks test-pytest check-sync world reproduce sweep bench data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
@@ -53,6 +53,9 @@ world: venv  ## build the embedded world of PROFILE into runs/PROFILE/world (fas
 
 reproduce: venv  ## regenerate every table and figure for PROFILE (default embedded; builds its world first)
 	$(BIN)/route2step reproduce --profile $(PROFILE)
+
+sweep: venv  ## E-SPA weight sweep on val_seen of PROFILE (route2step sweep; tidy CSV + plot in <results_dir>/sweeps/)
+	$(BIN)/route2step sweep --profile $(PROFILE) --notebook espa_weights --grid lambda_sem=0,0.2,0.4,0.6 --grid tau=0.05,0.2,0.8
 
 bench: venv  ## run every benchmark in bench/ (each writes results/bench/<name>.json)
 	@for b in bench/*.py; do echo "== $$b"; $(BIN)/python $$b; done

@@ -44,3 +44,6 @@ variants:
   eval_episodes: 3
   max_steps: 20
   workers: 1
+# Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill).
+notebooks:
+  semantic_progress_robustness: {max_episodes: 2, stride: 6, deviated_stride: 40}

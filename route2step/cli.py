@@ -19,7 +19,8 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
-           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'build_parser', 'main']
+           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'record_reproduce', 'cmd_transfer', 'parse_grid',
+           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -266,7 +267,10 @@ def cmd_evaluate(args) -> int:
 # The profile sections a paper notebook reads; a profile without them (the paper profile has no embedded world) skips
 # the notebook with a message rather than failing in it.
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
-                     'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['world', 'sft', 'variants']}
+                     'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['world', 'sft', 'variants'],
+                     'main_results': ['world', 'variants'], 'semantic_progress_robustness': ['world', 'variants'],
+                     'paired_recovery_routing': ['world', 'variants'], 'execution_trace': ['world', 'variants'],
+                     'cross_policy_transfer': ['world', 'variants']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
@@ -287,20 +291,24 @@ def cmd_reproduce(args) -> int:
     out_dir = root / 'runs' / cfg['profile'] / 'notebooks'
     out_dir.mkdir(parents=True, exist_ok=True)
     nbs = paper_notebooks(root, args.notebook)
+    timings = {}
+    def timed(name, f, *a):
+        t0 = time.time(); rc = f(*a); timings[name] = round(time.time() - t0, 1); return rc
+    t_start = time.time()
     if world_settings(cfg):                               # the stages every embedded-profile notebook reads
         from types import SimpleNamespace
-        rc = cmd_world(SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
+        rc = timed('world', cmd_world, SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
         if rc: return rc
-        rc = cmd_encoder_train(SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
+        rc = timed('encoder', cmd_encoder_train, SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
         if rc: return rc
-        rc = cmd_perturb(SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
+        rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
         if rc: return rc
         for module in (cfg.get('sft') or {}).get('stages', []):
-            rc = cmd_train(SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
+            rc = timed(f'train {module}', cmd_train, SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
             if rc: return rc
         if cfg.get('variants'):
-            for f in (cmd_rollouts, cmd_variants, cmd_evaluate):
-                rc = f(SimpleNamespace(profile=args.profile, variant=None, shard=None, workers=None, force=False, quiet=True))
+            for name, f in (('rollouts', cmd_rollouts), ('variants', cmd_variants), ('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
+                rc = timed(name, f, SimpleNamespace(profile=args.profile, variant=None, policy=None, shard=None, workers=None, force=False, quiet=True))
                 if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
@@ -313,16 +321,136 @@ def cmd_reproduce(args) -> int:
             continue
         print(f"[{i}/{len(nbs)}] {nb.relative_to(root)} ...", flush=True)
         try:
-            pm.execute_notebook(str(nb), str(dest), parameters={'profile': cfg['profile'], 'repo_root': str(root)},
+            extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})      # a profile may size a notebook's own parameters
+            pm.execute_notebook(str(nb), str(dest), parameters={'profile': cfg['profile'], 'repo_root': str(root), **extra},
                                 cwd=str(nb.parent), kernel_name='python3', progress_bar=False, log_output=False)
         except Exception as e:
             print(f"FAILED: {nb.name} ({type(e).__name__}); the executed copy with the traceback is {dest}", file=sys.stderr)
             return 1
+        timings[f'notebook {nb.stem}'] = round(time.time() - t0, 1)
         print(f"      done in {time.time() - t0:.1f} s", flush=True)
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
+    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start)
     return 0
 
+def record_reproduce(root: Path, cfg: dict, timings: dict, total: float) -> Path:
+    "Write `<results_dir>/bench/reproduce.json`: wall time of every stage and notebook of this run, and peak memory."
+    import resource
+    from route2step.results import write_bench
+    peak = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
+    return write_bench('reproduce', {'profile': cfg['profile'], 'total_seconds': round(total, 1), 'peak_rss_mib': round(peak, 1),
+                                     'seconds': timings}, out_dir=root / cfg['results_dir'] / 'bench',
+                       goals={'total_seconds': '<= 3600 for embedded, <= 600 for smoke, from a fresh clone'},
+                       notes='stages whose outputs were already there (cached) take seconds; a fresh clone recomputes every stage')
+
 # %% ../nbs/90_cli.ipynb #5a57e652
+def cmd_transfer(args) -> int:
+    from route2step.transfer import evaluate_transfer, TRANSFER_POLICIES
+    from route2step.metrics import aggregate
+    root, cfg = _repo_and_profile(args)
+    for pol in (args.policy or list(TRANSFER_POLICIES)):
+        for with_mia in (False, True):
+            recs = evaluate_transfer(root, cfg, pol, with_mia, workers=args.workers, progress=not args.quiet)
+            a = aggregate(recs)
+            print(f"{pol} {'+MIA' if with_mia else 'base'}: {a['episodes']} episodes  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  NE {a['NE']:.2f}")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #bdaa7bee
+def parse_grid(items: Sequence[str]) -> dict[str, list]:
+    "`['a=1,2', 'b=x']` → `{'a': [1, 2], 'b': ['x']}` (values read as YAML scalars)."
+    import yaml
+    grid = {}
+    for it in items:
+        if '=' not in it: raise ValueError(f"--grid takes NAME=V1,V2,..., got {it!r}")
+        k, v = it.split('=', 1)
+        k = k.strip()
+        if not k.isidentifier(): raise ValueError(f"--grid: {k!r} is not a parameter name")
+        vals = [yaml.safe_load(x) for x in v.split(',') if x.strip() != '']
+        if not vals: raise ValueError(f"--grid {k}: no values")
+        grid[k] = vals
+    return grid
+
+def grid_points(grid: dict[str, list]) -> list[dict]:
+    "Every combination, the first parameter varying slowest."
+    import itertools
+    return [dict(zip(grid, combo)) for combo in itertools.product(*grid.values())]
+
+def point_id(point: dict) -> str:
+    return '__'.join(f"{k}={v}" for k, v in point.items()).replace('/', '_').replace(' ', '')
+
+def notebook_parameters(nb: Path) -> list[str]:
+    "Names assigned in the notebook's `parameters` cell."
+    import ast
+    cells = json.loads(Path(nb).read_text())['cells']
+    tagged = [c for c in cells if 'parameters' in c.get('metadata', {}).get('tags', [])]
+    if not tagged: raise ValueError(f"{nb}: no cell tagged 'parameters'")
+    tree = ast.parse(''.join(tagged[0]['source']))
+    return [t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)]
+
+def sweep_rows(points: Sequence[dict], outputs: Sequence) -> list[dict]:
+    "Tidy rows: each point's parameters joined to each of its result rows."
+    rows = []
+    for p, o in zip(points, outputs):
+        for r in (o if isinstance(o, list) else [o]): rows.append({**p, **r})
+    return rows
+
+# %% ../nbs/90_cli.ipynb #43820057
+def _find_notebook(root: Path, name: str) -> Path:
+    p = Path(name)
+    for c in (p, root / p, root / 'nbs' / 'sweeps' / p, root / 'nbs' / 'paper' / p):
+        for q in (c, c.with_suffix('.ipynb')):
+            if q.is_file(): return q
+    raise ValueError(f"no notebook {name!r} (looked in nbs/sweeps/ and nbs/paper/)")
+
+def cmd_sweep(args) -> int:
+    root, cfg = _repo_and_profile(args)
+    try: import papermill as pm
+    except ImportError: raise SystemExit("route2step sweep needs papermill: pip install 'route2step[dev]'") from None
+    nb = _find_notebook(root, args.notebook)
+    grid = parse_grid(args.grid)
+    have = notebook_parameters(nb)
+    missing = [k for k in list(grid) + ['sweep_out'] if k not in have]
+    if missing: raise ValueError(f"{nb}: its parameters cell has no {', '.join(missing)} (it has {', '.join(have)})")
+    points = grid_points(grid)
+    work = root / cfg['run_dir'] / 'sweeps' / nb.stem; work.mkdir(parents=True, exist_ok=True)
+    outs = []
+    try:
+        from tqdm.auto import tqdm
+        it = tqdm(points, desc=f'sweep {nb.stem}', disable=args.quiet)
+    except ImportError: it = points
+    for p in it:
+        pid = point_id(p); js = work / f'{pid}.json'
+        if not js.exists():
+            tmp = js.with_suffix('.json.partial')
+            pm.execute_notebook(str(nb), str(work / f'{pid}.ipynb'), cwd=str(nb.parent), kernel_name='python3', progress_bar=False,
+                                parameters={'profile': cfg['profile'], 'repo_root': str(root), 'sweep_out': str(tmp), **p})
+            if not tmp.exists(): raise RuntimeError(f"{nb}: point {pid} wrote nothing to sweep_out ({work / f'{pid}.ipynb'} has the run)")
+            tmp.replace(js)
+        outs.append(json.loads(js.read_text()))
+    df = pd.DataFrame(sweep_rows(points, outs))
+    out = Path(args.out) if args.out else root / cfg['results_dir'] / 'sweeps'
+    from route2step.report import write_table, write_figure
+    written = write_table(df, f'{nb.stem}_sweep', out, profile=cfg['profile'], source=str(nb.relative_to(root)) if nb.is_relative_to(root) else str(nb),
+                          parameters={'grid': grid}, caption=f"Sweep of {nb.stem} over {', '.join(grid)}", digits=3)
+    num = [c for c in df.columns if c not in grid and pd.api.types.is_numeric_dtype(df[c]) and df[c].nunique() > 1][:4]
+    if num:
+        import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot as plt
+        x = list(grid)[0]
+        rest = [k for k in grid if k != x]
+        fig, axes = plt.subplots(1, len(num), figsize=(4.2 * len(num), 3.2), squeeze=False)
+        for ax, m in zip(axes[0], num):
+            for key, g in (df.groupby(rest, dropna=False) if rest else [((), df)]):
+                lab = ', '.join(f"{k}={v}" for k, v in zip(rest, key if isinstance(key, tuple) else (key,)))
+                ax.plot(g[x], g[m], marker='o', label=lab or None)
+            ax.set_xlabel(x); ax.set_title(m, fontsize=9)
+        if rest: axes[0][-1].legend(fontsize=6)
+        fig.tight_layout()
+        written += write_figure(fig, f'{nb.stem}_sweep', out, profile=cfg['profile'], parameters={'grid': grid})
+        plt.close(fig)
+    print(f"{len(points)} point(s) -> {written[0]}")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #4fbae154
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -442,6 +570,23 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument('--quiet', action='store_true')
     ev.set_defaults(func=cmd_evaluate)
 
+    tf = sub.add_parser('transfer', help='cross-policy transfer: frozen policies alone and with the MIA interface injected',
+                        description="Evaluate each frozen text-conditioned policy of the profile (default: all) alone and with "
+                                    "'Current Sub-instruction: {MIA output}.' appended at every re-planning round, on the same episodes. Resumable.")
+    tf.add_argument('--profile', default='embedded'); tf.add_argument('--policy', nargs='+', help='unified and/or unified+SG')
+    tf.add_argument('--workers', type=int); tf.add_argument('--quiet', action='store_true')
+    tf.set_defaults(func=cmd_transfer)
+
+    sw = sub.add_parser('sweep', help='run a notebook over a grid of its parameters with papermill (tidy CSV + plot)',
+                        description="Run NOTEBOOK (a path, or a name in nbs/sweeps/ or nbs/paper/) once per grid point; the notebook "
+                                    "writes its numbers to its `sweep_out` parameter. Resumes: finished points are not rerun. "
+                                    "Example: route2step sweep --notebook espa_weights --grid lambda_sem=0,0.2,0.4 --grid tau=0.05,0.2")
+    sw.add_argument('--profile', default='embedded'); sw.add_argument('--notebook', required=True)
+    sw.add_argument('--grid', action='append', required=True, metavar='NAME=V1,V2,...', help='a swept parameter (repeat for a product grid)')
+    sw.add_argument('--out', help='folder of the tidy CSV and the plot (default <results_dir>/sweeps)')
+    sw.add_argument('--quiet', action='store_true')
+    sw.set_defaults(func=cmd_sweep)
+
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
@@ -466,6 +611,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 
-# %% ../nbs/90_cli.ipynb #7215fe55
+# %% ../nbs/90_cli.ipynb #7c4dd309
 if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
     sys.exit(main())

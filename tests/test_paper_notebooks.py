@@ -118,3 +118,20 @@ def test_level_separation_tables(smoke_run):
     assert list(o.metric) == ['SR', 'SPL']
     for f in ('level_separation.png', 'corrective_rollout.png'):
         assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+
+
+def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
+    args = ['sweep', '--profile', 'smoke', '--notebook', 'espa_weights', '--grid', 'lambda_sem=0,0.4', '--grid', 'tau=0.2',
+            '--out', str(tmp_path), '--quiet']
+    r = subprocess.run([EXE, *args], cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    df = pd.read_csv(tmp_path / 'espa_weights_sweep.csv')
+    assert list(df.lambda_sem) == [0.0, 0.4] and list(df.tau) == [0.2, 0.2]
+    assert ((df.within_2_frames >= 0) & (df.within_2_frames <= 1)).all()
+    points = sorted((REPO / 'runs/smoke/sweeps/espa_weights').glob('*.json'))
+    stamps = {p: p.stat().st_mtime_ns for p in points}
+    assert subprocess.run([EXE, *args], cwd=REPO, capture_output=True).returncode == 0
+    assert {p: p.stat().st_mtime_ns for p in points} == stamps            # finished points are not rerun
+    bad = subprocess.run([EXE, 'sweep', '--profile', 'smoke', '--notebook', 'espa_weights', '--grid', 'lamda_sem=0'],
+                         cwd=REPO, capture_output=True, text=True)
+    assert bad.returncode == 2 and 'lamda_sem' in bad.stderr
