@@ -135,3 +135,33 @@ def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
     bad = subprocess.run([EXE, 'sweep', '--profile', 'smoke', '--notebook', 'espa_weights', '--grid', 'lamda_sem=0'],
                          cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and 'lamda_sem' in bad.stderr
+
+
+def test_main_results_transfer_and_mia_direct(smoke_run):
+    m = pd.read_csv(SMOKE / 'tables/main_results.csv')
+    assert len(m) == 3 and (m.episodes == 3).all() and (m.SR_lo <= m.SR).all()
+    ref = pd.read_csv(SMOKE / 'tables/main_results_paper_reference.csv').set_index('row')
+    assert ref.loc['Route2Step (Ours)', 'r2r_SR'] == 55.3                 # the paper's number, as data
+    t = pd.read_csv(SMOKE / 'tables/cross_policy_transfer.csv')
+    assert list(t.setting) == ['base', '+MIA', 'base', '+MIA'] and t.dSR.notna().sum() == 2
+    s = pd.read_csv(SMOKE / 'tables/semantic_progress_robustness.csv')
+    assert list(s.checkpoint) == ['mia', 'mia+S', 'unified+SG']
+    assert ((s['on-path'] >= 0) & (s['on-path'] <= 100)).all() and (s['deviated queries'] > 0).all()
+
+
+def test_paired_recovery_routing_is_consistent(smoke_run):
+    p = pd.read_csv(SMOKE / 'tables/paired_recovery_routing.csv').set_index('metric')
+    trig, total = (int(x) for x in p.loc['Triggered episodes', 'count'].split('/'))
+    assert total == 3 and 0 <= trig <= total
+    if trig:
+        moves = [int(p.loc[k, 'count']) for k in ('Success -> Success', 'Failure -> Failure', 'Failure -> Success', 'Success -> Failure')]
+        assert sum(moves) == trig
+    for f in ('recovery_routing_cases.png', 'execution_trace.png'):
+        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+
+
+def test_reproduce_records_its_timings(smoke_run):
+    b = json.loads((SMOKE / 'bench/reproduce.json').read_text())
+    f = b['figures']
+    assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
+    assert {'world', 'rollouts', 'evaluate', 'notebook level_separation'} <= set(f['seconds'])
