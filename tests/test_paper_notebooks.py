@@ -165,3 +165,13 @@ def test_reproduce_records_its_timings(smoke_run):
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
     assert {'world', 'rollouts', 'evaluate', 'notebook level_separation'} <= set(f['seconds'])
+
+
+def test_a_second_reproduce_gives_identical_tables(smoke_run, shared_data):
+    tables = sorted((SMOKE / 'tables').glob('*.csv')) + sorted(SMOKE.glob('*.csv'))
+    before = {p: p.read_bytes() for p in tables}
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True,
+                       env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+    assert r.returncode == 0, r.stderr[-2000:]
+    changed = [p.name for p in tables if p.read_bytes() != before[p]]
+    assert not changed, f"tables differ between two runs: {changed}"
