@@ -205,20 +205,29 @@ def supervision_used(variant: str, account: dict) -> dict:
     return {'state_samples': st, 'action_samples': act}
 
 def variant_table(records: dict[str, list[dict]], account: dict, *, n_boot: int = 2000, seed: int = 0):
-    "One row per variant: label, supervision used, NE, OS, SR, SPL, nDTW with 95% bootstrap CIs."
+    "One row per variant: label, supervision used, NE, OS, SR, SPL, nDTW with 95% bootstrap CIs, collisions, stops."
     import pandas as pd
     from route2step.metrics import aggregate
     rows = []
     for name, recs in records.items():
         agg = aggregate(recs, ('NE', 'OS', 'SR', 'SPL', 'nDTW'), ci=True, n_boot=n_boot, seed=seed)
-        rows.append({'variant': name, 'label': VARIANTS[name].label, **supervision_used(name, account), **agg})
+        behaviour = {'collisions per episode': float(sum(r.get('collisions', 0) for r in recs) / max(len(recs), 1)),
+                     'called STOP (%)': 100.0 * sum(bool(r.get('actions')) and r['actions'][-1] == 0 for r in recs) / max(len(recs), 1)}
+        rows.append({'variant': name, 'label': VARIANTS[name].label, **supervision_used(name, account), **agg, **behaviour})
     return pd.DataFrame(rows)
 
 PAPER_ORDER = ('level_separated', 'state_conventional', 'conventional_dagger', 'expert_path')
 
 def ordering(table, metric: str = 'SR', order: Sequence[str] = PAPER_ORDER) -> dict:
-    "Whether `metric` is non-increasing along the paper's ordering, with the values and the pairs that break it."
+    """Whether `metric` is non-increasing along the paper's ordering (`holds`), strictly so (`strict`), how many
+    neighbouring pairs are separated by their 95% CIs, and the pairs that break it."""
     vals = dict(zip(table['variant'], table[metric]))
+    lo = dict(zip(table['variant'], table[f'{metric}_lo'])) if f'{metric}_lo' in table else {}
+    hi = dict(zip(table['variant'], table[f'{metric}_hi'])) if f'{metric}_hi' in table else {}
     have = [v for v in order if v in vals]
-    broken = [f"{a} ({vals[a]:.1f}) < {b} ({vals[b]:.1f})" for a, b in zip(have, have[1:]) if vals[a] < vals[b]]
-    return {'metric': metric, 'order': have, 'values': [vals[v] for v in have], 'holds': not broken and len(have) == len(order), 'broken': broken}
+    pairs = list(zip(have, have[1:]))
+    broken = [f"{a} ({vals[a]:.1f}) < {b} ({vals[b]:.1f})" for a, b in pairs if vals[a] < vals[b]]
+    separated = sum(1 for a, b in pairs if lo and lo[a] > hi[b])
+    return {'metric': metric, 'order': have, 'values': [vals[v] for v in have], 'holds': not broken and len(have) == len(order),
+            'strict': all(vals[a] > vals[b] for a, b in pairs) and len(have) == len(order), 'separated_by_ci': separated,
+            'pairs': len(pairs), 'broken': broken}

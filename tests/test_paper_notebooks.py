@@ -115,7 +115,7 @@ def test_level_separation_tables(smoke_run):
     assert list(e.variant) == ['implicit_recovery', 'fixed_normal', 'level_separated']
     assert list(e['m_t at inference']) == ['fixed Normal', 'fixed Normal', 'predicted']
     o = pd.read_csv(SMOKE / 'tables/ordering.csv')
-    assert list(o.metric) == ['SR', 'SPL']
+    assert list(o.metric) == ['SR', 'SPL', 'nDTW']
     for f in ('level_separation.png', 'corrective_rollout.png'):
         assert (SMOKE / 'figures' / f).stat().st_size > 10_000
 
