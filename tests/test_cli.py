@@ -90,3 +90,12 @@ def test_every_repository_manifest_is_valid(repo):
             'clip_vit_l14', 'all_minilm_l6_v2', 'route2step_checkpoints'} <= ids
     for m in ms:
         assert m.homepage.startswith('https://') and m.licence and m.how_to_get
+
+
+def test_evaluate_and_sweep_bad_input_names_it():
+    r = run('evaluate', '--profile', 'smoke', '--variant', 'nope')
+    assert r.returncode == 2 and "unknown variant 'nope'" in r.stderr and 'level_separated' in r.stderr
+    r = run('evaluate', '--profile', 'smoke', '--variant', 'expert_path', '--shard', '1')
+    assert r.returncode == 2 and '--shard must look like i/n' in r.stderr
+    r = run('sweep', '--profile', 'smoke', '--notebook', 'no_such_notebook', '--grid', 'a=1')
+    assert r.returncode == 2 and 'no_such_notebook' in r.stderr
