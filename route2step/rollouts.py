@@ -203,7 +203,7 @@ def _retained(seg: dict) -> list[dict]:
     return [r for r in seg['rollouts'] if r['kind'] == 'ordinary' or r['success']]
 
 def supervision_samples(records: Sequence[dict], episodes: dict, trajectories: dict, alignments: dict, env, *,
-                        template: PromptTemplate = COMPACT, implicit: bool = False) -> dict[str, list[dict]]:
+                        template: PromptTemplate = COMPACT) -> dict[str, list[dict]]:
     "{'D_S': MIA samples, 'D_A': MAG recovery samples, 'D_A_implicit', 'DAgger': MAG samples, 'unified'} from rollout records."
     from route2step.models import uniform_frame_indices
     out = {'D_S': [], 'D_A': [], 'D_A_implicit': [], 'DAgger': [], 'unified': []}

@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Sequence
 
 # %% auto #0
-__all__ = ['VARIANTS', 'CHECKPOINTS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed', 'finetune_samples', 'variant_settings',
-           'pick_episodes', 'make_mag_policy', 'make_variant_agent', 'collect_rollouts', 'train_checkpoint',
-           'evaluate_variant', 'supervision_used', 'variant_table', 'ordering']
+__all__ = ['VARIANTS', 'CHECKPOINTS', 'VARIANT_KEYS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed', 'finetune_samples',
+           'variant_settings', 'pick_episodes', 'make_mag_policy', 'make_variant_agent', 'collect_rollouts',
+           'train_checkpoint', 'evaluate_variant', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -69,14 +69,26 @@ def finetune_samples(new: Sequence[dict], expert: Sequence[dict], seed: int = 0,
     return out
 
 # %% ../nbs/43_variants.ipynb #b9cbe578
+VARIANT_KEYS = ('rollout_episodes', 'rollouts', 'finetune', 'replay', 'eval_episodes', 'eval_split', 'max_steps', 'workers', 'names')
+
 def variant_settings(cfg: dict) -> dict:
-    "The profile's `variants:` section with defaults."
+    "The profile's `variants:` section with defaults; unknown keys name the profile file and the field."
+    from route2step.rollouts import RolloutConfig
+    from route2step.sft import TrainConfig
+    where = cfg.get('_path') or cfg.get('profile')
     v = dict(cfg.get('variants') or {})
-    if not v: raise ValueError(f"{cfg.get('_path')}: the profile has no 'variants:' section (rollouts, fine-tuning, evaluation)")
+    if not v: raise ValueError(f"{where}: the profile has no 'variants:' section (rollouts, fine-tuning, evaluation)")
+    bad = [k for k in v if k not in VARIANT_KEYS]
+    bad += [f"rollouts.{k}" for k in (v.get('rollouts') or {}) if k not in RolloutConfig.__dataclass_fields__]
+    bad += [f"finetune.{k}" for k in (v.get('finetune') or {}) if k not in TrainConfig.__dataclass_fields__]
+    if bad: raise ValueError(f"{where}: unknown field(s) under 'variants:': {', '.join(bad)}")
+    names = list(v.get('names') or VARIANTS)
+    unknown = [n for n in names if n not in VARIANTS]
+    if unknown: raise ValueError(f"{where}: variants.names has unknown variant(s) {unknown}; known: {', '.join(VARIANTS)}")
     return {'rollout_episodes': v.get('rollout_episodes', 80), 'rollouts': dict(v.get('rollouts') or {}),
             'finetune': dict(v.get('finetune') or {}), 'replay': v.get('replay', 1.0), 'eval_episodes': v.get('eval_episodes'),
             'eval_split': v.get('eval_split', 'val_unseen'), 'max_steps': v.get('max_steps', 500), 'workers': v.get('workers', 1),
-            'names': list(v.get('names') or VARIANTS)}
+            'names': names}
 
 def _paths(root: Path, cfg: dict) -> dict:
     run = Path(root) / cfg['run_dir']
@@ -128,10 +140,12 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     P, V = _paths(root, cfg), variant_settings(cfg)
     s = cfg.get('sft') or {}
     done = P['rollouts'] / 'supervision_account.json'
-    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag': str(P['models'] / 'mag' / 'final')}
-    if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
     mag = P['models'] / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
+    from route2step.results import sha256_file
+    # what made the data: the settings and the MAG weights themselves (not where the repository happens to live)
+    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16]}
+    if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
     sp, al = _world_split(P, 'train')
     eps = pick_episodes([e for e in sp.episodes if e.episode_id in al], V['rollout_episodes'])
     make_env = partial(EmbeddedEnv, str(P['world'] / 'scene_datasets'), width=s.get('frame_width', 64), height=s.get('frame_height', 48))
@@ -194,7 +208,7 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     return evaluate(make_env, make_agent, eps, P['eval'] / f'{name}.jsonl', shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
 
-# %% ../nbs/43_variants.ipynb #bfed5268
+# %% ../nbs/43_variants.ipynb #63001c97
 def supervision_used(variant: str, account: dict) -> dict:
     "State-level and action-level correction samples a variant's checkpoints were fine-tuned on."
     v = VARIANTS[variant]
