@@ -91,6 +91,9 @@ def variant_settings(cfg: dict) -> dict:
             'names': names}
 
 def _paths(root: Path, cfg: dict) -> dict:
+    if not cfg.get('world'):
+        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'world:' section; rollouts, variants and "
+                         "their evaluation run on the embedded world (the habitat-backed R2R-CE chain of the paper profile is not wired yet)")
     run = Path(root) / cfg['run_dir']
     return {'run': run, 'world': Path(root) / cfg['world']['out'], 'rollouts': run / 'rollouts', 'models': run / 'models', 'eval': run / 'eval'}
 

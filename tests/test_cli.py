@@ -99,3 +99,8 @@ def test_evaluate_and_sweep_bad_input_names_it():
     assert r.returncode == 2 and '--shard must look like i/n' in r.stderr
     r = run('sweep', '--profile', 'smoke', '--notebook', 'no_such_notebook', '--grid', 'a=1')
     assert r.returncode == 2 and 'no_such_notebook' in r.stderr
+
+
+def test_rollouts_on_a_profile_without_a_world_says_so():
+    r = run('rollouts', '--profile', 'paper')
+    assert r.returncode == 2 and "paper.yaml: the profile has no 'world:' section" in r.stderr
