@@ -44,20 +44,36 @@ sft:
   frame_width: 64
   frame_height: 48
   seed: 0
-  mia: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 700, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 400, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  eval: {stride: 3, max_episodes: 50}
+  mia: {max_steps: 600, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 350, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 250, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  eval: {stride: 4, max_episodes: 40}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on an evenly spread val_unseen subset with a 150-step limit
+# from the expert-path ones (D_E replay 1:1); evaluation on an evenly spread val_unseen subset with a 120-step limit
 # (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
 variants:
-  rollout_episodes: 64
+  rollout_episodes: 48
   rollouts: {n_rollouts: 3, temperature: 0.5, horizon_factor: 2.0, horizon_pad: 6}
   replay: 1.0
-  finetune: {max_steps: 120, batch_size: 32, learning_rate: 0.0005, save_steps: 40, logging_steps: 10}
+  finetune: {max_steps: 80, batch_size: 32, learning_rate: 0.0005, save_steps: 40, logging_steps: 10}
   eval_split: val_unseen
-  eval_episodes: 60
-  max_steps: 150
+  eval_episodes: 40
+  max_steps: 120
   workers: 2
+# Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
+# size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
+# protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on
+# one task with 4 trials per method (frozen unified, + MIA, Route2Step). Sized so that a fresh `make reproduce` fits in
+# about an hour on 2 CPU cores.
+deploy:
+  split: val_unseen
+  tasks: 4
+  trials: 3
+  heading_jitter_deg: 10
+  method: level_separated
+  controlled: {task: 0, trials: 4, methods: [unified, unified+MIA, level_separated]}
+# Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill): MIA direct on
+# every 4th on-path frame of 40 val_unseen episodes and every 12th pose of each off-path query.
+notebooks:
+  semantic_progress_robustness: {max_episodes: 40, stride: 4, deviated_stride: 12}

@@ -44,6 +44,12 @@ variants:
   eval_episodes: 3
   max_steps: 20
   workers: 1
+# Simulated real-world trials (route2step trials): the robot client and the deployment server over loopback HTTP.
+deploy:
+  tasks: 2
+  trials: 1
+  controlled: {trials: 1}
+  max_steps: 12
 # Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill).
 notebooks:
   semantic_progress_robustness: {max_episodes: 2, stride: 6, deviated_stride: 40}

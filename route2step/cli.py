@@ -19,8 +19,9 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
-           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'record_reproduce', 'cmd_transfer', 'parse_grid',
-           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'record_reproduce', 'cmd_transfer', 'cmd_serve',
+           'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows',
+           'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -310,6 +311,9 @@ def cmd_reproduce(args) -> int:
             for name, f in (('rollouts', cmd_rollouts), ('variants', cmd_variants), ('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
                 rc = timed(name, f, SimpleNamespace(profile=args.profile, variant=None, policy=None, shard=None, workers=None, force=False, quiet=True))
                 if rc: return rc
+        if cfg.get('deploy'):
+            rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
+            if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
     t_all = time.time()
     for i, nb in enumerate(nbs, 1):
@@ -356,6 +360,64 @@ def cmd_transfer(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #bdaa7bee
+def cmd_serve(args) -> int:
+    from route2step.deploy import ServerConfig, load_agent_factory, serve
+    root, cfg = _repo_and_profile(args)
+    s = cfg.get('sft') or {}
+    models = _abs(root, args.models) if args.models else root / cfg['run_dir'] / 'models'
+    make, info = load_agent_factory(models, args.method, s.get('template', 'compact'))
+    log_dir = _abs(root, args.log_dir) if args.log_dir else root / cfg['run_dir'] / 'deploy' / 'served' / args.method
+    conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir),
+                        session_ttl_s=args.ttl, max_sessions=args.max_sessions, max_steps=args.max_steps,
+                        max_frame_bytes=args.max_frame_bytes)
+    print(f"route2step serve: {args.method} ({info['agent']}, checkpoints {models}) on http://{args.host}:{args.port}; "
+          f"trial logs -> {log_dir}; GET /health; Ctrl-C stops (open trials are closed as interrupted)", flush=True)
+    reg = serve(make, conf, method=args.method, info=info, host=args.host, port=args.port, log_level=args.log_level)
+    print(f"route2step serve: stopped; {reg.trials_logged} trial(s) logged in {log_dir}")
+    return 0
+
+def cmd_robot(args) -> int:
+    import httpx
+    from route2step.robot import SimulatedDriver, Go2D455Driver, Go2Settings, run_trial
+    if args.driver == 'go2':
+        if not args.instruction: raise ValueError("--driver go2 needs --instruction (the route instruction to follow)")
+        drv = Go2D455Driver(Go2Settings(network_interface=args.interface)).start()
+        trials = [(args.instruction, drv, {})]
+    else:
+        from route2step.embedded import EmbeddedEnv
+        from route2step.variants import _paths, _world_split
+        root, cfg = _repo_and_profile(args)
+        P, sensor = _paths(root, cfg), cfg.get('sensor') or {}
+        sp, steps = _world_split(P, args.split)
+        by = {e.episode_id: e for e in sp.episodes}
+        eid = args.episode or sp.episodes[0].episode_id
+        if eid not in by: raise ValueError(f"episode {eid!r} is not in {args.split} of profile {cfg['profile']} ({len(by)} episodes)")
+        e = by[eid]
+        env = EmbeddedEnv(str(P['world'] / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
+        trials = [(e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
+                                                       heading_jitter_deg=args.heading_jitter, seed=k), {'episode_id': eid, 'trial': k})
+                  for k in range(args.trials)]
+    with httpx.Client(base_url=args.server, timeout=args.timeout) as http:
+        try: http.get('/health').raise_for_status()
+        except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {args.server} ({ex}); start one with `route2step serve`") from None
+        for instr, drv, meta in trials:
+            r = run_trial(http, drv, instr, task_id=args.task_id or meta.get('episode_id', ''), robot_id=args.robot_id,
+                          metadata=meta, max_steps=args.max_steps)
+            lat = sorted(r.latencies_ms)
+            print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "
+                  f"latency p50 {lat[len(lat) // 2]:.1f} ms, {sum(r.replanned)} re-planning rounds")
+    return 0
+
+def cmd_trials(args) -> int:
+    from route2step.robot import simulated_trials
+    from route2step.deploy import read_trials
+    root, cfg = _repo_and_profile(args)
+    for method, d in simulated_trials(root, cfg, progress=not args.quiet).items():
+        ends = [e for e in read_trials(d) if e['outcome'] in ('success', 'failure')]
+        print(f"trials {method}: {sum(e['outcome'] == 'success' for e in ends)}/{len(ends)} successful -> {d.relative_to(root)}")
+    return 0
+
+# %% ../nbs/90_cli.ipynb #43820057
 def parse_grid(items: Sequence[str]) -> dict[str, list]:
     "`['a=1,2', 'b=x']` → `{'a': [1, 2], 'b': ['x']}` (values read as YAML scalars)."
     import yaml
@@ -394,7 +456,7 @@ def sweep_rows(points: Sequence[dict], outputs: Sequence) -> list[dict]:
         for r in (o if isinstance(o, list) else [o]): rows.append({**p, **r})
     return rows
 
-# %% ../nbs/90_cli.ipynb #43820057
+# %% ../nbs/90_cli.ipynb #4fbae154
 def _find_notebook(root: Path, name: str) -> Path:
     p = Path(name)
     for c in (p, root / p, root / 'nbs' / 'sweeps' / p, root / 'nbs' / 'paper' / p):
@@ -450,7 +512,7 @@ def cmd_sweep(args) -> int:
     print(f"{len(points)} point(s) -> {written[0]}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #4fbae154
+# %% ../nbs/90_cli.ipynb #fa7280ef
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -587,6 +649,45 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument('--quiet', action='store_true')
     sw.set_defaults(func=cmd_sweep)
 
+    se = sub.add_parser('serve', help='the deployment server: robot frames (JPEG) in, action chunks and the active sub-instruction out',
+                        formatter_class=argparse.RawDescriptionHelpFormatter,
+                        description="Serve MIA + MAG (or another method) of a profile over HTTP, one session per robot run.\n"
+                                    "  POST /sessions {instruction, robot_id, task_id, metadata}  -> session_id\n"
+                                    "  POST /sessions/{id}/frames?frame_index=i  (body: JPEG, Content-Type: image/jpeg)\n"
+                                    "       -> action, action_chunk, replanned, active_sub_instruction, execution_state, stop\n"
+                                    "  POST /sessions/{id}/end {outcome, waypoints_reached, sub_instructions_total, note}\n"
+                                    "  GET /sessions/{id}, GET /health\n"
+                                    "Every trial is logged as JSONL (one file per trial, plus trials.jsonl).")
+    se.add_argument('--profile', default='embedded'); se.add_argument('--method', default='level_separated',
+                    help="a variant (level_separated = Route2Step) or a frozen policy, optionally '+MIA' (e.g. unified+MIA)")
+    se.add_argument('--models', help='checkpoint folder (default runs/<profile>/models)')
+    se.add_argument('--host', default='127.0.0.1', help='address to listen on (0.0.0.0 to accept the robot over the network)')
+    se.add_argument('--port', type=int, default=8765); se.add_argument('--log-dir', help='trial logs (default runs/<profile>/deploy/served/<method>)')
+    se.add_argument('--ttl', type=float, default=120.0, help='seconds without a request after which a trial is closed as abandoned')
+    se.add_argument('--max-sessions', type=int, default=64); se.add_argument('--max-steps', type=int, default=500)
+    se.add_argument('--max-frame-bytes', type=int, default=2 * 1024 * 1024)
+    se.add_argument('--log-level', default='warning', help='uvicorn log level')
+    se.set_defaults(func=cmd_serve)
+
+    rb = sub.add_parser('robot', help='run trials against a deployment server (simulated robot on the embedded world, or the GO2 + D455)',
+                        description="The robot client loop: frame -> server -> action -> execute, until STOP; then the verdict "
+                                    "(the simulator's, or the operator's on the real robot) closes the trial.")
+    rb.add_argument('--server', default='http://127.0.0.1:8765'); rb.add_argument('--driver', choices=['sim', 'go2'], default='sim')
+    rb.add_argument('--profile', default='embedded', help='(sim) the profile whose world is simulated')
+    rb.add_argument('--split', default='val_unseen'); rb.add_argument('--episode', help='(sim) episode id (default: the first of the split)')
+    rb.add_argument('--trials', type=int, default=1, help='(sim) trials of the episode, each with its own start-heading jitter')
+    rb.add_argument('--heading-jitter', type=float, default=10.0, help='(sim) start heading jitter, degrees')
+    rb.add_argument('--instruction', help='(go2) the route instruction'); rb.add_argument('--interface', default='eth0', help='(go2) NIC wired to the robot')
+    rb.add_argument('--task-id'); rb.add_argument('--robot-id', default='')
+    rb.add_argument('--max-steps', type=int, default=500); rb.add_argument('--timeout', type=float, default=60.0)
+    rb.set_defaults(func=cmd_robot)
+
+    tr = sub.add_parser('trials', help="the profile's simulated real-world trials (servers on loopback, simulated robot; resumable)",
+                        description="Run the trials planned by the profile's deploy: section through deployment servers on loopback "
+                                    "ports; logs in runs/<profile>/deploy/<method>/ (the paper notebook real_world reads them).")
+    tr.add_argument('--profile', default='embedded'); tr.add_argument('--quiet', action='store_true')
+    tr.set_defaults(func=cmd_trials)
+
     r = sub.add_parser('reproduce', help='run the paper notebooks (nbs/paper/) through papermill for a profile',
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
@@ -607,10 +708,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, KeyError) as e:
+    except (ValueError, FileNotFoundError, KeyError, ImportError) as e:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 
-# %% ../nbs/90_cli.ipynb #7c4dd309
+# %% ../nbs/90_cli.ipynb #0e2dd2d1
 if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
     sys.exit(main())

@@ -160,11 +160,65 @@ def test_paired_recovery_routing_is_consistent(smoke_run):
         assert (SMOKE / 'figures' / f).stat().st_size > 10_000
 
 
+def test_real_world_tables(smoke_run):
+    t = pd.read_csv(SMOKE / 'tables/realworld_tasks_paper.csv', keep_default_na=False)
+    total = t[t.ID == 'Total'].iloc[0]
+    assert (total.Trials, total.R2S, total['Environment / route summary']) == (33, '19/33', '2 indoor + 7 outdoor tasks')
+    assert t.set_index('ID').loc['I-1', ['R2S', 'SV', 'SV+MIA']].tolist() == ['3/5', '0/5', '0/5']
+    c = pd.read_csv(SMOKE / 'tables/realworld_controlled_paper.csv')
+    assert c.iloc[1].tolist() == ['Avg. progress', '2.2 / 7', '4.0 / 7', '5.0 / 7']
+    s = pd.read_csv(SMOKE / 'tables/realworld_tasks_simulated.csv', keep_default_na=False)
+    assert list(s.ID) == ['S-1', 'S-2', 'Total'] and s.set_index('ID').loc['Total', 'Trials'] == 2   # smoke: 2 tasks x 1 trial
+    sc = pd.read_csv(SMOKE / 'tables/realworld_controlled_simulated.csv')
+    assert list(sc.columns) == ['Metric', 'frozen unified', 'frozen unified +MIA', 'Route2Step']
+    assert all(v.endswith('/ 1') for v in sc.iloc[0, 1:])
+    from route2step.deploy import check_trial_log
+    logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name != 'trials.jsonl']
+    assert len(logs) >= 5 and all(check_trial_log(f) == [] for f in logs)
+    assert (SMOKE / 'figures/realworld_simulated_progress.png').stat().st_size > 5_000
+
+
+def test_serve_and_robot_commands(smoke_run, tmp_path):
+    """The deployment server started with one command, a simulated robot running trials against it, and a clean stop."""
+    import signal, socket, time
+    import httpx
+    from route2step.deploy import check_trial_log, read_trials
+    with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
+    url = f'http://127.0.0.1:{port}'
+    srv = subprocess.Popen([EXE, 'serve', '--profile', 'smoke', '--port', str(port), '--log-dir', str(tmp_path / 'logs'), '--max-steps', '6'],
+                           cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        t0 = time.time()
+        while True:
+            try:
+                h = httpx.get(url + '/health', timeout=1)
+                if h.status_code == 200: break
+            except httpx.HTTPError: pass
+            assert srv.poll() is None and time.time() - t0 < 120, 'server did not start'
+            time.sleep(0.2)
+        assert h.json()['method'] == 'level_separated' and h.json()['agent'] == 'Route2StepAgent'
+        r = subprocess.run([EXE, 'robot', '--profile', 'smoke', '--server', url, '--trials', '2'], cwd=REPO, capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr[-2000:]
+        assert r.stdout.count('trial ') == 2 and 'latency p50' in r.stdout
+    finally:
+        srv.send_signal(signal.SIGINT)
+        out = srv.communicate(timeout=60)[0]
+    assert srv.returncode == 0, out[-2000:]
+    assert '2 trial(s) logged' in out
+    ends = read_trials(tmp_path / 'logs')
+    assert len(ends) == 2 and all(e['outcome'] in ('success', 'failure') and e['frames_received'] >= 1 for e in ends)
+    assert all(check_trial_log(tmp_path / 'logs' / f"{e['session_id']}.jsonl") == [] for e in ends)
+    r = subprocess.run([EXE, 'robot', '--profile', 'smoke', '--server', 'http://127.0.0.1:9'], cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 2 and 'no deployment server at http://127.0.0.1:9' in r.stderr
+    r = subprocess.run([EXE, 'serve', '--profile', 'smoke', '--method', 'nope'], cwd=REPO, capture_output=True, text=True)
+    assert r.returncode == 2 and "unknown method 'nope'" in r.stderr
+
+
 def test_reproduce_records_its_timings(smoke_run):
     b = json.loads((SMOKE / 'bench/reproduce.json').read_text())
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
-    assert {'world', 'rollouts', 'evaluate', 'notebook level_separation'} <= set(f['seconds'])
+    assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
 
 
 def test_a_second_reproduce_gives_identical_tables(smoke_run, shared_data):
