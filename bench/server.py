@@ -93,15 +93,15 @@ def run(n_robots, seconds, root, world, models, tmp, ttl=3.0):
     log_dir, port = tmp / f'logs-{n_robots}', free_port()
     url = f'http://127.0.0.1:{port}'
     srv = subprocess.Popen([sys.executable, '-m', 'route2step.cli', 'serve', '--profile', 'embedded', '--models', str(models),
-                            '--method', 'level_separated', '--port', str(port), '--log-dir', str(log_dir), '--ttl', str(ttl),
-                            '--max-steps', '150'], cwd=root, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                            '--method', 'level_separated', '--port', str(port), '--log-dir', str(log_dir), '--ttl', str(ttl), '--verdict-ttl', str(ttl),
+                            '--max-steps', '150'], cwd=root, stdout=open(tmp / f'server-{n_robots}.log', 'w'), stderr=subprocess.STDOUT)
     import httpx
     t0 = time.time()
     while True:
         try:
             if httpx.get(url + '/health', timeout=1).status_code == 200: break
         except httpx.HTTPError: pass
-        if srv.poll() is not None or time.time() - t0 > 120: raise RuntimeError(f'server did not start: {srv.stdout.read()}')
+        if srv.poll() is not None or time.time() - t0 > 120: raise RuntimeError(f"server did not start: {(tmp / f'server-{n_robots}.log').read_text()[-3000:]}")
         time.sleep(0.2)
     ctx = mp.get_context('spawn')
     start = time.time(); deadline = start + seconds

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -19,9 +20,9 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
-           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'record_reproduce', 'cmd_transfer', 'cmd_serve',
-           'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows',
-           'cmd_sweep', 'build_parser', 'main']
+           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp',
+           'stamp_holds', 'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid',
+           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -293,6 +294,8 @@ def cmd_reproduce(args) -> int:
     out_dir.mkdir(parents=True, exist_ok=True)
     nbs = paper_notebooks(root, args.notebook)
     timings = {}
+    run_dir = root / cfg['run_dir']                         # a run that starts without it recomputes every stage
+    fresh = not run_dir.is_dir() or not any(p for p in run_dir.iterdir() if p.name != 'notebooks')
     def timed(name, f, *a):
         t0 = time.time(); rc = f(*a); timings[name] = round(time.time() - t0, 1); return rc
     t_start = time.time()
@@ -315,7 +318,7 @@ def cmd_reproduce(args) -> int:
             rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
             if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
-    t_all = time.time()
+    t_all, results_dir, n_cached = time.time(), root / cfg['results_dir'], 0
     for i, nb in enumerate(nbs, 1):
         t0 = time.time()
         dest = out_dir / nb.name
@@ -323,31 +326,100 @@ def cmd_reproduce(args) -> int:
         if missing:
             print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (profile {cfg['profile']} has no {', '.join(missing)} section)", flush=True)
             continue
+        extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})          # a profile may size a notebook's own parameters
+        params = {'profile': cfg['profile'], 'repo_root': str(root), **extra}
+        stamp, key = out_dir / f'{nb.stem}.stamp.json', notebook_key(root, cfg, nb, params)
+        if not getattr(args, 'force', False) and stamp_holds(stamp, key, root):
+            print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: cached (its inputs and outputs are unchanged; --force reruns it)", flush=True)
+            timings[f'notebook {nb.stem}'] = 0.0; n_cached += 1
+            continue
         print(f"[{i}/{len(nbs)}] {nb.relative_to(root)} ...", flush=True)
+        stamp.unlink(missing_ok=True)
+        before = file_states(results_dir)
         try:
-            extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})      # a profile may size a notebook's own parameters
-            pm.execute_notebook(str(nb), str(dest), parameters={'profile': cfg['profile'], 'repo_root': str(root), **extra},
-                                cwd=str(nb.parent), kernel_name='python3', progress_bar=False, log_output=False)
+            pm.execute_notebook(str(nb), str(dest), parameters=params, cwd=str(nb.parent), kernel_name='python3',
+                                progress_bar=False, log_output=False)
         except Exception as e:
             print(f"FAILED: {nb.name} ({type(e).__name__}); the executed copy with the traceback is {dest}", file=sys.stderr)
             return 1
+        write_stamp(stamp, key, root, [p for p, st in file_states(results_dir).items() if before.get(p) != st])
         timings[f'notebook {nb.stem}'] = round(time.time() - t0, 1)
         print(f"      done in {time.time() - t0:.1f} s", flush=True)
-    print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s")
-    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start)
+    print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s" + (f" ({n_cached} cached)" if n_cached else ''))
+    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh)
     return 0
 
-def record_reproduce(root: Path, cfg: dict, timings: dict, total: float) -> Path:
-    "Write `<results_dir>/bench/reproduce.json`: wall time of every stage and notebook of this run, and peak memory."
+# What a paper notebook's result depends on, hashed: the notebook, its parameters, the profile file, the package's
+# code, the paper's reported numbers, the files of the profile's run folder (stage outputs, by size and mtime; a stage
+# that did not recompute leaves them untouched) and of its dataset roots, and the package versions. A notebook whose
+# key and outputs are unchanged since it last ran is not rerun.
+_NOT_INPUTS = ('notebooks', 'sweeps', 'cache')
+
+def file_states(d: Path, skip: Sequence[str] = ()) -> dict[Path, tuple[int, int]]:
+    "{file: (size, mtime_ns)} of every file under `d` (top-level folders named in `skip` left out)."
+    out = {}
+    if not Path(d).is_dir(): return out
+    for dirpath, dirnames, filenames in os.walk(d):
+        if Path(dirpath) == Path(d): dirnames[:] = [x for x in dirnames if x not in skip]
+        for f in filenames:
+            p = Path(dirpath) / f
+            try: st = p.stat()
+            except FileNotFoundError: continue
+            out[p] = (st.st_size, st.st_mtime_ns)
+    return out
+
+def notebook_key(root: Path, cfg: dict, nb: Path, params: dict) -> str:
+    "The hash of everything a paper notebook's outputs depend on (see above)."
+    import hashlib
+    from route2step.results import package_versions, expand_env
+    h = hashlib.sha256()
+    def add(x): h.update(json.dumps(x, sort_keys=True, default=str).encode()); h.update(b'\0')
+    def add_file(p: Path): h.update(str(p).encode()); h.update(p.read_bytes() if p.is_file() else b'<missing>')
+    add_file(nb); add(params); add(package_versions())
+    if cfg.get('_path'): add_file(Path(cfg['_path']))
+    for p in sorted((root / 'route2step').glob('*.py')) + sorted((root / 'nbs' / 'paper' / 'reported').glob('*')): add_file(p)
+    run = root / cfg['run_dir']
+    skip = list(_NOT_INPUTS)
+    res = (root / cfg['results_dir']).resolve()
+    if res.is_relative_to(run.resolve()): skip.append(res.relative_to(run.resolve()).parts[0])
+    add(sorted((str(p.relative_to(run)), *st) for p, st in file_states(run, skip).items()))
+    for d in cfg.get('dataset_roots') or []:
+        d = Path(expand_env(d)); d = d if d.is_absolute() else root / d
+        if d.resolve() != run.resolve() and not d.resolve().is_relative_to(run.resolve()):
+            add(sorted((str(p), *st) for p, st in file_states(d).items()))
+    return h.hexdigest()
+
+def write_stamp(stamp: Path, key: str, root: Path, outputs: Sequence[Path]) -> None:
+    from route2step.results import sha256_file
+    stamp.write_text(json.dumps({'key': key, 'outputs': {str(p.relative_to(root)) if p.is_relative_to(root) else str(p): sha256_file(p)
+                                                         for p in sorted(outputs) if p.exists()}}, indent=1))
+
+def stamp_holds(stamp: Path, key: str, root: Path) -> bool:
+    "The notebook ran with this key and every output it wrote is still there, unchanged."
+    from route2step.results import sha256_file
+    try: st = json.loads(stamp.read_text())
+    except (FileNotFoundError, json.JSONDecodeError): return False
+    if st.get('key') != key or not st.get('outputs'): return False
+    for rel, sha in st['outputs'].items():
+        p = Path(rel) if Path(rel).is_absolute() else root / rel
+        if not p.exists() or sha256_file(p) != sha: return False
+    return True
+
+def record_reproduce(root: Path, cfg: dict, timings: dict, total: float, fresh: bool = True) -> Path:
+    """Write the wall time of every stage and notebook of this run and its peak memory: to `<results_dir>/bench/reproduce.json`
+    for a run that started without the profile's run folder (every stage computed), else to `reproduce_rerun.json`."""
     import resource
     from route2step.results import write_bench
     peak = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
-    return write_bench('reproduce', {'profile': cfg['profile'], 'total_seconds': round(total, 1), 'peak_rss_mib': round(peak, 1),
-                                     'seconds': timings}, out_dir=root / cfg['results_dir'] / 'bench',
-                       goals={'total_seconds': '<= 3600 for embedded, <= 600 for smoke, from a fresh clone'},
-                       notes='stages whose outputs were already there (cached) take seconds; a fresh clone recomputes every stage')
+    return write_bench('reproduce' if fresh else 'reproduce_rerun',
+                       {'profile': cfg['profile'], 'fresh': fresh, 'total_seconds': round(total, 1), 'peak_rss_mib': round(peak, 1),
+                        'seconds': timings}, out_dir=root / cfg['results_dir'] / 'bench',
+                       goals={'total_seconds': ('<= 3600 for embedded, <= 600 for smoke, from a fresh clone' if fresh else
+                                                'fast: stages and notebooks whose inputs are unchanged are not recomputed')},
+                       notes=('every stage computed (the run started without ' + cfg['run_dir'] + ')') if fresh else
+                             'stages and notebooks whose inputs were unchanged were not recomputed (0 s or a few seconds)')
 
-# %% ../nbs/90_cli.ipynb #5a57e652
+# %% ../nbs/90_cli.ipynb #bdaa7bee
 def cmd_transfer(args) -> int:
     from route2step.transfer import evaluate_transfer, TRANSFER_POLICIES
     from route2step.metrics import aggregate
@@ -359,7 +431,7 @@ def cmd_transfer(args) -> int:
             print(f"{pol} {'+MIA' if with_mia else 'base'}: {a['episodes']} episodes  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  NE {a['NE']:.2f}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #bdaa7bee
+# %% ../nbs/90_cli.ipynb #43820057
 def cmd_serve(args) -> int:
     from route2step.deploy import ServerConfig, load_agent_factory, serve
     root, cfg = _repo_and_profile(args)
@@ -368,7 +440,7 @@ def cmd_serve(args) -> int:
     make, info = load_agent_factory(models, args.method, s.get('template', 'compact'))
     log_dir = _abs(root, args.log_dir) if args.log_dir else root / cfg['run_dir'] / 'deploy' / 'served' / args.method
     conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir),
-                        session_ttl_s=args.ttl, max_sessions=args.max_sessions, max_steps=args.max_steps,
+                        session_ttl_s=args.ttl, verdict_ttl_s=args.verdict_ttl, max_sessions=args.max_sessions, max_steps=args.max_steps,
                         max_frame_bytes=args.max_frame_bytes)
     print(f"route2step serve: {args.method} ({info['agent']}, checkpoints {models}) on http://{args.host}:{args.port}; "
           f"trial logs -> {log_dir}; GET /health; Ctrl-C stops (open trials are closed as interrupted)", flush=True)
@@ -376,13 +448,28 @@ def cmd_serve(args) -> int:
     print(f"route2step serve: stopped; {reg.trials_logged} trial(s) logged in {log_dir}")
     return 0
 
+def _metadata(items: Sequence[str] | None) -> dict:
+    out = {}
+    for it in items or []:
+        k, sep, v = it.partition('=')
+        if not sep or not k: raise ValueError(f"--metadata must look like KEY=VALUE (e.g. steps=7), got {it!r}")
+        out[k] = int(v) if v.isdigit() else v
+    return out
+
 def cmd_robot(args) -> int:
     import httpx
-    from route2step.robot import SimulatedDriver, Go2D455Driver, Go2Settings, run_trial
+    from route2step.robot import SimulatedDriver, Go2D455Driver, Go2Settings, run_trial, ServerError
+    meta = _metadata(args.metadata)
     if args.driver == 'go2':
         if not args.instruction: raise ValueError("--driver go2 needs --instruction (the route instruction to follow)")
-        drv = Go2D455Driver(Go2Settings(network_interface=args.interface)).start()
-        trials = [(args.instruction, drv, {})]
+        drv = None
+        def trials():
+            nonlocal drv
+            drv = Go2D455Driver(Go2Settings(network_interface=args.interface)).start()
+            for k in range(args.trials):
+                if k: input(f'place the robot at the start pose for trial {k + 1} of {args.trials} and press Enter ')
+                yield args.instruction, drv, {**meta, 'trial': k}
+        closers = [lambda: drv is not None and drv.close()]
     else:
         from route2step.embedded import EmbeddedEnv
         from route2step.variants import _paths, _world_split
@@ -394,19 +481,29 @@ def cmd_robot(args) -> int:
         if eid not in by: raise ValueError(f"episode {eid!r} is not in {args.split} of profile {cfg['profile']} ({len(by)} episodes)")
         e = by[eid]
         env = EmbeddedEnv(str(P['world'] / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
-        trials = [(e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
-                                                       heading_jitter_deg=args.heading_jitter, seed=k), {'episode_id': eid, 'trial': k})
-                  for k in range(args.trials)]
-    with httpx.Client(base_url=args.server, timeout=args.timeout) as http:
-        try: http.get('/health').raise_for_status()
-        except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {args.server} ({ex}); start one with `route2step serve`") from None
-        for instr, drv, meta in trials:
-            r = run_trial(http, drv, instr, task_id=args.task_id or meta.get('episode_id', ''), robot_id=args.robot_id,
-                          metadata=meta, max_steps=args.max_steps)
-            lat = sorted(r.latencies_ms)
-            print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "
-                  f"latency p50 {lat[len(lat) // 2]:.1f} ms, {sum(r.replanned)} re-planning rounds")
-    return 0
+        def trials():                                        # each driver is built right before its trial (it resets the env)
+            for k in range(args.trials):
+                yield e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
+                                                          heading_jitter_deg=args.heading_jitter, seed=k), {
+                    'episode_id': eid, 'trial': k, 'steps': steps[eid].n, 'environment': Path(e.scene_id).stem, **meta}
+        closers = [env.close]
+    failed = 0
+    try:
+        with httpx.Client(base_url=args.server, timeout=args.timeout) as http:
+            try: http.get('/health').raise_for_status()
+            except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {args.server} ({ex}); start one with `route2step serve`") from None
+            for instr, drv_k, m in trials():
+                try:
+                    r = run_trial(http, drv_k, instr, task_id=args.task_id or m.get('episode_id', ''), robot_id=args.robot_id,
+                                  metadata=m, max_steps=args.max_steps)
+                except (ServerError, httpx.HTTPError) as ex:
+                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
+                lat = sorted(r.latencies_ms)
+                print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "
+                      f"latency p50 {lat[len(lat) // 2]:.1f} ms, {sum(r.replanned)} re-planning rounds")
+    finally:
+        for c in closers: c()
+    return 1 if failed else 0
 
 def cmd_trials(args) -> int:
     from route2step.robot import simulated_trials
@@ -417,7 +514,7 @@ def cmd_trials(args) -> int:
         print(f"trials {method}: {sum(e['outcome'] == 'success' for e in ends)}/{len(ends)} successful -> {d.relative_to(root)}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #43820057
+# %% ../nbs/90_cli.ipynb #4fbae154
 def parse_grid(items: Sequence[str]) -> dict[str, list]:
     "`['a=1,2', 'b=x']` → `{'a': [1, 2], 'b': ['x']}` (values read as YAML scalars)."
     import yaml
@@ -456,7 +553,7 @@ def sweep_rows(points: Sequence[dict], outputs: Sequence) -> list[dict]:
         for r in (o if isinstance(o, list) else [o]): rows.append({**p, **r})
     return rows
 
-# %% ../nbs/90_cli.ipynb #4fbae154
+# %% ../nbs/90_cli.ipynb #fa7280ef
 def _find_notebook(root: Path, name: str) -> Path:
     p = Path(name)
     for c in (p, root / p, root / 'nbs' / 'sweeps' / p, root / 'nbs' / 'paper' / p):
@@ -512,7 +609,7 @@ def cmd_sweep(args) -> int:
     print(f"{len(points)} point(s) -> {written[0]}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #fa7280ef
+# %% ../nbs/90_cli.ipynb #f296ec9f
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -664,7 +761,9 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument('--host', default='127.0.0.1', help='address to listen on (0.0.0.0 to accept the robot over the network)')
     se.add_argument('--port', type=int, default=8765); se.add_argument('--log-dir', help='trial logs (default runs/<profile>/deploy/served/<method>)')
     se.add_argument('--ttl', type=float, default=120.0, help='seconds without a request after which a trial is closed as abandoned')
-    se.add_argument('--max-sessions', type=int, default=64); se.add_argument('--max-steps', type=int, default=500)
+    se.add_argument('--verdict-ttl', type=float, default=1800.0, help='the same once the trial has stopped and waits for the verdict (operator)')
+    se.add_argument('--max-sessions', type=int, default=32, help='open sessions at most (each holds its frame history)')
+    se.add_argument('--max-steps', type=int, default=500)
     se.add_argument('--max-frame-bytes', type=int, default=2 * 1024 * 1024)
     se.add_argument('--log-level', default='warning', help='uvicorn log level')
     se.set_defaults(func=cmd_serve)
@@ -675,10 +774,12 @@ def build_parser() -> argparse.ArgumentParser:
     rb.add_argument('--server', default='http://127.0.0.1:8765'); rb.add_argument('--driver', choices=['sim', 'go2'], default='sim')
     rb.add_argument('--profile', default='embedded', help='(sim) the profile whose world is simulated')
     rb.add_argument('--split', default='val_unseen'); rb.add_argument('--episode', help='(sim) episode id (default: the first of the split)')
-    rb.add_argument('--trials', type=int, default=1, help='(sim) trials of the episode, each with its own start-heading jitter')
+    rb.add_argument('--trials', type=int, default=1, help='trials (sim: each with its own start-heading jitter; go2: you re-place the robot between them)')
     rb.add_argument('--heading-jitter', type=float, default=10.0, help='(sim) start heading jitter, degrees')
     rb.add_argument('--instruction', help='(go2) the route instruction'); rb.add_argument('--interface', default='eth0', help='(go2) NIC wired to the robot')
-    rb.add_argument('--task-id'); rb.add_argument('--robot-id', default='')
+    rb.add_argument('--task-id', help="the task's id in the trial logs (the real-world tables group by it)"); rb.add_argument('--robot-id', default='')
+    rb.add_argument('--metadata', nargs='+', metavar='KEY=VALUE',
+                    help='recorded with each trial, e.g. environment=lab-1 setting=indoor steps=7 (steps: the route\'s sub-instructions)')
     rb.add_argument('--max-steps', type=int, default=500); rb.add_argument('--timeout', type=float, default=60.0)
     rb.set_defaults(func=cmd_robot)
 
@@ -692,6 +793,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Regenerate the paper's tables and figures for a profile (smoke, embedded, paper).")
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
     r.add_argument('--notebook', nargs='+', help='only these paper notebooks (names without .ipynb)')
+    r.add_argument('--force', action='store_true', help='rerun every notebook, even those whose inputs are unchanged since they last ran')
     r.set_defaults(func=cmd_reproduce)
     return p
 
@@ -712,6 +814,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 
-# %% ../nbs/90_cli.ipynb #0e2dd2d1
+# %% ../nbs/90_cli.ipynb #edabb3e2
 if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
     sys.exit(main())

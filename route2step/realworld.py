@@ -27,7 +27,9 @@ def outcome_records(trials: Sequence[dict]) -> pd.DataFrame:
             if k not in t: raise ValueError(f"trial {t.get('session_id', '?')}: its end record has no {k!r} field")
         r = rows.setdefault((str(t['task_id']), str(t['method'])), {'trials': 0, 'successes': 0, 'completed': [], 'excluded': 0})
         if t['outcome'] in ('success', 'failure'):
-            r['trials'] += 1; r['successes'] += t['outcome'] == 'success'; r['completed'].append(t.get('waypoints_reached'))
+            w = t.get('waypoints_reached')
+            if w is None and t['outcome'] == 'success': w = t.get('sub_instructions_total')   # success completes every step
+            r['trials'] += 1; r['successes'] += t['outcome'] == 'success'; r['completed'].append(w)
         else: r['excluded'] += 1
     out = [{'task_id': k[0], 'method': k[1], 'trials': v['trials'], 'successes': v['successes'],
             'completed_sub_instructions': (sum(v['completed']) if v['completed'] and None not in v['completed'] else np.nan),
@@ -39,10 +41,13 @@ def tasks_from_trials(trials: Sequence[dict]) -> pd.DataFrame:
     rows = {}
     for t in trials:
         m = t.get('metadata') or {}
-        rows.setdefault(str(t['task_id']), {'task_id': str(t['task_id']), 'environment': m.get('environment', ''),
-                                             'setting': m.get('setting', ''),
-                                             'words': int(m.get('words', len(str(t.get('instruction', '')).split()))),
-                                             'steps': m.get('steps', t.get('sub_instructions_total'))})
+        r = rows.setdefault(str(t['task_id']), {'task_id': str(t['task_id']), 'environment': '', 'setting': '', 'words': None, 'steps': None})
+        vals = {'environment': m.get('environment'), 'setting': m.get('setting'), 'steps': m.get('steps', t.get('sub_instructions_total')),
+                'words': m.get('words', len(str(t.get('instruction', '')).split()) if t.get('instruction') else None)}
+        for k, v in vals.items():                              # the first trial that knows it (an aborted one may not)
+            if v not in (None, '') and r[k] in (None, ''): r[k] = v
+    missing = [f"{t}: {k}" for t, r in rows.items() for k in ('words', 'steps') if r[k] is None]
+    if missing: raise ValueError(f"trials do not say the route's {', '.join(missing)} (pass --metadata steps=N to route2step robot)")
     return pd.DataFrame(list(rows.values()), columns=TASK_COLUMNS).sort_values('task_id', ignore_index=True)
 
 def read_reported(reported_dir) -> tuple[pd.DataFrame, pd.DataFrame]:

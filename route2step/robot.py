@@ -87,6 +87,7 @@ class Go2Settings:
     forward_speed_mps: float = 0.3
     yaw_rate_radps: float = 0.5
     settle_s: float = 0.2                 # pause after each action before the next frame
+    warmup_frames: int = 30               # frames dropped after the camera starts (auto-exposure)
     width: int = 640
     height: int = 480
     fps: int = 30
@@ -117,13 +118,23 @@ class Go2D455Driver:
                               "git+https://github.com/unitreerobotics/unitree_sdk2_python") from None
         ChannelFactoryInitialize(0, self.s.network_interface)
         self.sport = SportClient(); self.sport.SetTimeout(10.0); self.sport.Init()
+        self._check(self.sport.BalanceStand(), 'BalanceStand')
         self.pipe, cfg = rs.pipeline(), rs.config()
         cfg.enable_stream(rs.stream.color, self.s.width, self.s.height, rs.format.rgb8, self.s.fps)
         self.pipe.start(cfg)
+        for _ in range(self.s.warmup_frames): self.pipe.wait_for_frames()      # auto-exposure settles
         return self
+
+    @staticmethod
+    def _check(code, what: str) -> None:
+        if code not in (0, None): raise RuntimeError(f'GO2 sport client: {what} returned error code {code} (link lost? robot not in sport mode?)')
 
     def observe(self) -> np.ndarray:
         frames = self.pipe.wait_for_frames()
+        while True:                                           # the newest frame, not one queued before the last motion
+            newer = self.pipe.poll_for_frames()
+            if not newer: break
+            frames = newer
         return np.asanyarray(frames.get_color_frame().get_data()).copy()
 
     def execute(self, action: int) -> None:
@@ -135,15 +146,18 @@ class Go2D455Driver:
         self.halt(); time.sleep(self.s.settle_s)
 
     def halt(self) -> None:
-        if self.sport is not None: self.sport.StopMove()
+        if self.sport is not None: self._check(self.sport.StopMove(), 'StopMove')
 
     def verdict(self, stopped_by: str | None) -> Verdict:
-        ok = self.ask(f'trial stopped ({stopped_by}). Did the robot reach and stop at the destination without help? [y/n] ').strip().lower()
-        n = self.ask('how many sub-instructions does the route have? ').strip()
-        k = self.ask('how many semantic waypoints did it reach, in order? ').strip()
+        "The operator's verdict, asked again until the answers are consistent."
+        while True:
+            ok = self.ask(f'trial stopped ({stopped_by}). Did the robot reach and stop at the destination without help? [y/n] ').strip().lower()
+            n = self.ask('how many sub-instructions does the route have? ').strip()
+            k = self.ask('how many semantic waypoints did it reach, in order? ').strip()
+            if ok[:1] in ('y', 'n') and n.isdigit() and k.isdigit() and int(k) <= int(n): break
+            print('answers not understood: y or n, then two whole numbers, waypoints reached <= sub-instructions; again')
         note = self.ask('note (optional): ').strip()
-        return Verdict('success' if ok.startswith('y') else 'failure', int(k) if k.isdigit() else None,
-                       int(n) if n.isdigit() else None, note)
+        return Verdict('success' if ok.startswith('y') else 'failure', int(k), int(n), note)
 
     def close(self) -> None:
         self.halt()
@@ -188,8 +202,10 @@ def run_trial(http, driver: RobotDriver, instruction: str, *, task_id: str = '',
               on_frame=None) -> TrialResult:
     "One trial through the deployment server at `http`'s base URL (see above); `on_frame(reply, latency_ms)` sees every reply."
     from route2step.deploy import encode_jpeg
+    import uuid
     opened, _ = _post(http, '/sessions', json={'instruction': instruction, 'task_id': task_id, 'robot_id': robot_id,
-                                                'metadata': dict(metadata or {})}, retries=retries, backoff_s=backoff_s)
+                                                'metadata': dict(metadata or {}), 'client_token': uuid.uuid4().hex},
+                      retries=retries, backoff_s=backoff_s)
     sid = opened['session_id']
     res = TrialResult(sid, 0, 0, None, '', None)
     try:

@@ -215,7 +215,8 @@ def test_serve_and_robot_commands(smoke_run, tmp_path):
 
 
 def test_reproduce_records_its_timings(smoke_run):
-    b = json.loads((SMOKE / 'bench/reproduce.json').read_text())
+    recs = [json.loads(p.read_text()) for p in (SMOKE / 'bench/reproduce.json', SMOKE / 'bench/reproduce_rerun.json') if p.exists()]
+    b = max(recs, key=lambda r: r['created_utc'])           # this run's: a fresh one writes reproduce.json, a rerun reproduce_rerun.json
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
     assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
@@ -224,8 +225,22 @@ def test_reproduce_records_its_timings(smoke_run):
 def test_a_second_reproduce_gives_identical_tables(smoke_run, shared_data):
     tables = sorted((SMOKE / 'tables').glob('*.csv')) + sorted(SMOKE.glob('*.csv'))
     before = {p: p.read_bytes() for p in tables}
-    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True,
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke', '--force'], cwd=REPO, capture_output=True, text=True,
                        env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
     assert r.returncode == 0, r.stderr[-2000:]
+    assert 'cached' not in r.stdout                          # --force: every notebook ran again
     changed = [p.name for p in tables if p.read_bytes() != before[p]]
     assert not changed, f"tables differ between two runs: {changed}"
+
+
+def test_a_finished_reproduce_is_not_recomputed(smoke_run, shared_data):
+    env = {**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)}
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    n = len(list((REPO / 'nbs' / 'paper').glob('*.ipynb')))
+    assert f'({n} cached)' in r.stdout, r.stdout[-2000:]
+    out = SMOKE / 'tables' / 'realworld_tasks_paper.md'
+    out.unlink()                                             # an output gone: its notebook runs again, the others stay cached
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True, env=env)
+    assert r.returncode == 0 and f'({n - 1} cached)' in r.stdout and out.exists(), r.stdout[-2000:]
+    assert 'real_world.ipynb ...' in r.stdout
