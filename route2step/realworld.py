@@ -58,6 +58,12 @@ def read_reported(reported_dir) -> tuple[pd.DataFrame, pd.DataFrame]:
     for name, df, cols in (('realworld_tasks.csv', tasks, TASK_COLUMNS), ('realworld_outcomes.csv', out, OUTCOME_COLUMNS[:5])):
         miss = [c for c in cols if c not in df.columns]
         if miss: raise ValueError(f'{d / name}: missing column(s) {miss}')
+    for name, df, cols in (('realworld_tasks.csv', tasks, ['words', 'steps']), ('realworld_outcomes.csv', out, ['trials', 'successes'])):
+        for c in cols:
+            v = pd.to_numeric(df[c], errors='coerce')
+            bad_rows = df.index[v.isna() | (v < 0) | (v % 1 != 0)].tolist()
+            if bad_rows: raise ValueError(f'{d / name}: field {c!r} is not a non-negative whole number in data row(s) {[r + 1 for r in bad_rows]}')
+            df[c] = v.astype(int)
     bad = out[out.successes > out.trials]
     if len(bad): raise ValueError(f"{d / 'realworld_outcomes.csv'}: successes > trials for {bad.task_id.tolist()}")
     out['excluded'] = 0
