@@ -74,6 +74,10 @@ deploy:
   method: level_separated
   controlled: {task: 0, trials: 4, methods: [unified, unified+MIA, level_separated]}
 # Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill): MIA direct on
-# every 4th on-path frame of 40 val_unseen episodes and every 12th pose of each off-path query.
+# every 4th on-path frame of 40 val_unseen episodes and every 16th pose of each off-path query.
 notebooks:
-  semantic_progress_robustness: {max_episodes: 40, stride: 4, deviated_stride: 12}
+  semantic_progress_robustness: {max_episodes: 40, stride: 4, deviated_stride: 16}
+# How `route2step reproduce` uses the machine: independent stages and notebooks run side by side in 2 processes with one CPU
+# thread each (the small models run at batch size one, which leaves a second core mostly idle).
+reproduce:
+  lanes: 2

@@ -53,3 +53,6 @@ deploy:
 # Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill).
 notebooks:
   semantic_progress_robustness: {max_episodes: 2, stride: 6, deviated_stride: 40}
+# Side by side as in the embedded profile, so that `make test` runs the same code path.
+reproduce:
+  lanes: 2

@@ -20,9 +20,11 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
-           'cmd_evaluate', 'paper_notebooks', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp',
-           'stamp_holds', 'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid',
-           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+           'cmd_evaluate', 'paper_notebooks', 'profile_parameter', 'reproduce_lanes', 'recorded_seconds',
+           'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory',
+           'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'record_reproduce',
+           'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id',
+           'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -247,8 +249,12 @@ def cmd_variants(args) -> int:
     from route2step.variants import checkpoints_needed, train_checkpoint, variant_settings, CHECKPOINTS
     root, cfg = _repo_and_profile(args)
     names = args.variant or variant_settings(cfg)['names']
-    for c in checkpoints_needed(names):
-        if c not in CHECKPOINTS: continue          # expert-path initialisations come from `route2step train`
+    todo = [c for c in checkpoints_needed(names) if c in CHECKPOINTS]    # expert-path initialisations come from `route2step train`
+    if getattr(args, 'checkpoint', None):
+        unknown = [c for c in args.checkpoint if c not in CHECKPOINTS]
+        if unknown: raise ValueError(f"unknown correction checkpoint(s) {', '.join(unknown)}; known: {', '.join(CHECKPOINTS)}")
+        todo = list(args.checkpoint)
+    for c in todo:
         h = train_checkpoint(root, cfg, c, progress=not args.quiet, force=args.force)
         print(f"{c}: {h.get('correction_samples')} correction + {h.get('replay_samples')} replayed D_E samples [{h.get('seconds', 0):.0f} s]")
     return 0
@@ -283,77 +289,222 @@ def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path
     if missing: raise ValueError(f"unknown paper notebook(s) {missing}; available: {', '.join(by)}")
     return [by[Path(n).stem] for n in names]
 
+def profile_parameter(cfg: dict, root: Path) -> str:
+    "What a notebook's `profile` parameter gets: the profile's name when it is `configs/<name>.yaml`, else its file's path."
+    from route2step.results import config_dir
+    p = Path(cfg['_path']).resolve()
+    return cfg['profile'] if p == (config_dir(root) / f"{cfg['profile']}.yaml").resolve() else str(p)
+
+def reproduce_lanes(cfg: dict, requested: int | None = None) -> int:
+    """How many stages or notebooks run side by side: `--lanes`, else the profile's `reproduce: {lanes: N}`, else 1;
+    never more than the machine's cores."""
+    n = requested if requested is not None else (cfg.get('reproduce') or {}).get('lanes', 1)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"{cfg.get('_path', 'profile')}: reproduce.lanes must be a whole number >= 1, got {n!r}")
+    return min(n, os.cpu_count() or 1)
+
+def recorded_seconds(root: Path, cfg: dict) -> dict[str, float]:
+    "Stage and notebook times of the profile's last fresh run (`<results_dir>/bench/reproduce.json`); empty when there is none."
+    p = root / cfg['results_dir'] / 'bench' / 'reproduce.json'
+    try: return {k: float(v) for k, v in json.loads(p.read_text())['figures']['seconds'].items()}
+    except (OSError, ValueError, KeyError, TypeError, AttributeError): return {}
+
+def longest_first(names: Sequence[str], seconds: dict[str, float]) -> list[str]:
+    "`names` by recorded time, longest first (names without a record keep their order, after the others)."
+    return sorted(names, key=lambda n: -seconds.get(n, 0.0))
+
+def log_file(log_dir: Path, name: str) -> Path:
+    import re
+    return Path(log_dir) / (re.sub(r'[^\w+.-]+', '_', name) + '.log')
+
+def run_side_by_side(jobs: dict[str, list[str]], lanes: int, log_dir: Path, *, env: dict | None = None, cwd=None,
+                     before=None, after=None) -> dict[str, tuple[int, float]]:
+    """Run the commands `jobs` ({name: argv}) as processes, at most `lanes` at a time, started in the order given; each
+    one's output goes to `log_dir/<name>.log`. `before(name)` runs just before a job starts, `after(name, rc, seconds)`
+    when it ends. Once a job fails no new one starts (running ones finish). Returns {name: (exit status, seconds)} of
+    the jobs that ran."""
+    import subprocess, threading
+    from concurrent.futures import ThreadPoolExecutor
+    Path(log_dir).mkdir(parents=True, exist_ok=True)
+    failed, done = threading.Event(), {}
+    def one(name):
+        if failed.is_set(): return
+        if before: before(name)
+        t0 = time.time()
+        with open(log_file(log_dir, name), 'w') as log:
+            try: rc = subprocess.run(jobs[name], stdout=log, stderr=subprocess.STDOUT, env=env, cwd=cwd).returncode
+            except OSError as e: log.write(f"could not start {jobs[name][0]}: {e}\n"); rc = 127
+        if rc: failed.set()
+        done[name] = (rc, round(time.time() - t0, 1))
+        if after: after(name, *done[name])
+    with ThreadPoolExecutor(max(1, lanes)) as pool:
+        for f in [pool.submit(one, n) for n in jobs]: f.result()
+    return {n: done[n] for n in jobs if n in done}
+
+def lane_env(lanes: int) -> dict:
+    "The environment of side-by-side processes: the cores shared out (`OMP_NUM_THREADS`, `ROUTE2STEP_THREADS`)."
+    t = str(max(1, (os.cpu_count() or 1) // max(1, lanes)))
+    return {**os.environ, 'OMP_NUM_THREADS': t, 'MKL_NUM_THREADS': t, 'ROUTE2STEP_THREADS': t}
+
+def _tail(p: Path, n: int = 15) -> str:
+    try: return '\n'.join(p.read_text(errors='replace').splitlines()[-n:])
+    except OSError: return ''
+
+def notebook_outputs(changed: Sequence[Path], source: str) -> list[Path]:
+    """Of the files that changed while a notebook ran, the ones it wrote: a file whose provenance record
+    (`<name>.provenance.json` beside it) names another notebook belongs to that one, and a hidden file is another
+    writer's temporary (notebooks run side by side)."""
+    out = []
+    for p in changed:
+        p = Path(p)
+        if p.name.startswith('.'): continue        # another writer's temporary (atomic_write), renamed a moment later
+        stem = p.name[:-len('.provenance.json')] if p.name.endswith('.provenance.json') else p.stem
+        try: src = json.loads((p.parent / f'{stem}.provenance.json').read_text()).get('source')
+        except (OSError, ValueError, AttributeError): src = None
+        if src is None or src == source: out.append(p)
+    return out
+
+class TreeMemory:
+    """Peak resident memory of this process and every process it started, together (side-by-side stages add up),
+    sampled every `interval` seconds in a thread; `peak_mib` after `stop()`. Needs psutil (a dependency of ipykernel)."""
+    def __init__(self, interval: float = 1.0):
+        import threading
+        self.peak_mib, self._stop = 0.0, threading.Event()
+        try: import psutil; self._me = psutil.Process()
+        except ImportError: self._me = None
+        self._t = threading.Thread(target=self._run, args=(interval,), daemon=True)
+        if self._me: self._t.start()
+    def sample(self) -> float:
+        import psutil
+        total = 0
+        for p in [self._me] + self._me.children(recursive=True):
+            try: total += p.memory_info().rss
+            except (psutil.NoSuchProcess, psutil.AccessDenied): pass
+        self.peak_mib = max(self.peak_mib, total / 2**20)
+        return self.peak_mib
+    def _run(self, interval):
+        while not self._stop.wait(interval): self.sample()
+    def stop(self) -> float:
+        self._stop.set()
+        if self._me: self._t.join(); self.sample()
+        return round(self.peak_mib, 1)
+
 def cmd_reproduce(args) -> int:
+    from types import SimpleNamespace
     from route2step.results import find_repo_root, load_profile
     root = find_repo_root()
     if root is None: raise ValueError("reproduce must run inside the route2step repository (no settings.ini + nbs/ found)")
     cfg = load_profile(args.profile, root)
-    try: import papermill as pm
+    try: import papermill  # noqa: F401  (the notebooks run under `python -m papermill`)
     except ImportError: raise SystemExit("route2step reproduce needs papermill: pip install 'route2step[dev]'") from None
+    lanes = reproduce_lanes(cfg, getattr(args, 'lanes', None))
     out_dir = root / 'runs' / cfg['profile'] / 'notebooks'
     out_dir.mkdir(parents=True, exist_ok=True)
+    log_dir = root / cfg['run_dir'] / 'logs'
     nbs = paper_notebooks(root, args.notebook)
-    timings = {}
+    timings, past = {}, recorded_seconds(root, cfg)
     run_dir = root / cfg['run_dir']                         # a run that starts without it recomputes every stage
-    fresh = not run_dir.is_dir() or not any(p for p in run_dir.iterdir() if p.name != 'notebooks')
+    fresh = not run_dir.is_dir() or not any(p for p in run_dir.iterdir() if p.name not in ('notebooks', 'logs'))
+    profile_arg = cfg['_path']
+    cli = [sys.executable, '-m', 'route2step.cli']
     def timed(name, f, *a):
         t0 = time.time(); rc = f(*a); timings[name] = round(time.time() - t0, 1); return rc
-    t_start = time.time()
+    def side_by_side(jobs: dict[str, list[str]]) -> int:
+        "independent stages as processes in `lanes` lanes (in this process, one after the other, when lanes is 1)"
+        order = longest_first(list(jobs), past)
+        print(f"{', '.join(order)}: {lanes} side by side, {lane_env(lanes)['OMP_NUM_THREADS']} CPU thread(s) each; "
+              f"logs in {log_dir.relative_to(root)}/", flush=True)
+        def after(name, rc, s):
+            timings[name] = s
+            print(f"      {name}: {'done' if rc == 0 else f'FAILED (exit {rc})'} in {s:.0f} s", flush=True)
+        t0 = time.time()
+        res = run_side_by_side({n: jobs[n] for n in order}, lanes, log_dir, env=lane_env(lanes), cwd=root, after=after)
+        bad = [n for n, (rc, _) in res.items() if rc]
+        for n in bad:
+            print(f"FAILED: {n}; the end of {log_file(log_dir, n).relative_to(root)}:\n{_tail(log_file(log_dir, n))}", file=sys.stderr)
+        timings[f"side by side: {', '.join(order)}"] = round(time.time() - t0, 1)
+        return 1 if bad else 0
+    t_start, memory = time.time(), TreeMemory()
     if world_settings(cfg):                               # the stages every embedded-profile notebook reads
-        from types import SimpleNamespace
         rc = timed('world', cmd_world, SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
         if rc: return rc
-        rc = timed('encoder', cmd_encoder_train, SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
-        if rc: return rc
-        rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
-        if rc: return rc
-        for module in (cfg.get('sft') or {}).get('stages', []):
-            rc = timed(f'train {module}', cmd_train, SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
+        modules = (cfg.get('sft') or {}).get('stages', [])
+        if lanes > 1:
+            jobs = {'encoder': cli + ['encoder', 'train', '--profile', profile_arg, '--quiet'],
+                    'perturb': cli + ['perturb', '--profile', profile_arg, '--split', 'val_unseen', '--seed', '0', '--quiet']}
+            jobs.update({f'train {m}': cli + ['train', '--profile', profile_arg, '--module', m, '--quiet'] for m in modules})
+            if side_by_side(jobs): return 1
+        else:
+            rc = timed('encoder', cmd_encoder_train, SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
             if rc: return rc
+            rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
+            if rc: return rc
+            for module in modules:
+                rc = timed(f'train {module}', cmd_train, SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
+                if rc: return rc
         if cfg.get('variants'):
-            for name, f in (('rollouts', cmd_rollouts), ('variants', cmd_variants), ('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
-                rc = timed(name, f, SimpleNamespace(profile=args.profile, variant=None, policy=None, shard=None, workers=None, force=False, quiet=True))
+            from route2step.variants import checkpoints_needed, variant_settings, CHECKPOINTS
+            stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True)
+            rc = timed('rollouts', cmd_rollouts, stage())
+            if rc: return rc
+            corrections = [c for c in checkpoints_needed(variant_settings(cfg)['names']) if c in CHECKPOINTS]
+            if lanes > 1 and len(corrections) > 1:
+                if side_by_side({f'variants {c}': cli + ['variants', '--profile', profile_arg, '--checkpoint', c, '--quiet'] for c in corrections}): return 1
+            else:
+                rc = timed('variants', cmd_variants, stage())
+                if rc: return rc
+            for name, f in (('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
+                rc = timed(name, f, stage())
                 if rc: return rc
         if cfg.get('deploy'):
             rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
             if rc: return rc
-    print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in {out_dir.relative_to(root)}/")
+    print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in "
+          f"{out_dir.relative_to(root)}/" + (f", {lanes} side by side" if lanes > 1 else ''), flush=True)
     t_all, results_dir, n_cached = time.time(), root / cfg['results_dir'], 0
+    jobs, keys, index = {}, {}, {nb.stem: i for i, nb in enumerate(nbs, 1)}
     for i, nb in enumerate(nbs, 1):
-        t0 = time.time()
-        dest = out_dir / nb.name
         missing = [k for k in NOTEBOOK_REQUIRES.get(nb.stem, []) if not cfg.get(k)]
         if missing:
             print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (profile {cfg['profile']} has no {', '.join(missing)} section)", flush=True)
             continue
         extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})          # a profile may size a notebook's own parameters
-        params = {'profile': cfg['profile'], 'repo_root': str(root), **extra}
-        stamp, key = out_dir / f'{nb.stem}.stamp.json', notebook_key(root, cfg, nb, params)
-        if not getattr(args, 'force', False) and stamp_holds(stamp, key, root):
+        params = {'profile': profile_parameter(cfg, root), 'repo_root': str(root), **extra}
+        stamp, keys[nb.stem] = out_dir / f'{nb.stem}.stamp.json', notebook_key(root, cfg, nb, params)
+        if not getattr(args, 'force', False) and stamp_holds(stamp, keys[nb.stem], root):
             print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: cached (its inputs and outputs are unchanged; --force reruns it)", flush=True)
             timings[f'notebook {nb.stem}'] = 0.0; n_cached += 1
             continue
-        print(f"[{i}/{len(nbs)}] {nb.relative_to(root)} ...", flush=True)
-        stamp.unlink(missing_ok=True)
-        before = file_states(results_dir)
-        try:
-            pm.execute_notebook(str(nb), str(dest), parameters=params, cwd=str(nb.parent), kernel_name='python3',
-                                progress_bar=False, log_output=False)
-        except Exception as e:
-            print(f"FAILED: {nb.name} ({type(e).__name__}); the executed copy with the traceback is {dest}", file=sys.stderr)
-            return 1
-        write_stamp(stamp, key, root, [p for p, st in file_states(results_dir).items() if before.get(p) != st])
-        timings[f'notebook {nb.stem}'] = round(time.time() - t0, 1)
-        print(f"      done in {time.time() - t0:.1f} s", flush=True)
+        jobs[nb.stem] = [sys.executable, '-m', 'papermill', str(nb), str(out_dir / nb.name), '-y', json.dumps(params),
+                         '--cwd', str(nb.parent), '-k', 'python3', '--no-progress-bar', '--no-log-output']
+    by_stem, before = {nb.stem: nb for nb in nbs}, {}
+    def start(stem):
+        (out_dir / f'{stem}.stamp.json').unlink(missing_ok=True)
+        before[stem] = file_states(results_dir)
+        print(f"[{index[stem]}/{len(nbs)}] {by_stem[stem].relative_to(root)} ...", flush=True)
+    def end(stem, rc, s):
+        if rc: return
+        changed = [p for p, st in file_states(results_dir).items() if before[stem].get(p) != st]
+        write_stamp(out_dir / f'{stem}.stamp.json', keys[stem], root, notebook_outputs(changed, f'nbs/paper/{stem}.ipynb'))
+        timings[f'notebook {stem}'] = s
+        print(f"      {stem} done in {s:.1f} s", flush=True)
+    order = longest_first(list(jobs), {k[len('notebook '):]: v for k, v in past.items() if k.startswith('notebook ')})
+    res = run_side_by_side({n: jobs[n] for n in order}, lanes, log_dir, env=lane_env(lanes) if lanes > 1 else None,
+                           cwd=root, before=start, after=end)
+    bad = [n for n in order if n in res and res[n][0]]
+    for n in bad:
+        print(f"FAILED: {n}.ipynb; the executed copy with the traceback is {out_dir / (n + '.ipynb')} "
+              f"(papermill's output: {log_file(log_dir, n)})\n{_tail(log_file(log_dir, n), 8)}", file=sys.stderr)
+    if bad: return 1
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s" + (f" ({n_cached} cached)" if n_cached else ''))
-    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh)
+    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh, lanes=lanes, tree_peak_mib=memory.stop())
     return 0
 
 # What a paper notebook's result depends on, hashed: the notebook, its parameters, the profile file, the package's
 # code, the paper's reported numbers, the files of the profile's run folder (stage outputs, by size and mtime; a stage
 # that did not recompute leaves them untouched) and of its dataset roots, and the package versions. A notebook whose
 # key and outputs are unchanged since it last ran is not rerun.
-_NOT_INPUTS = ('notebooks', 'sweeps', 'cache')
+_NOT_INPUTS = ('notebooks', 'sweeps', 'cache', 'logs')
 
 def file_states(d: Path, skip: Sequence[str] = ()) -> dict[Path, tuple[int, int]]:
     "{file: (size, mtime_ns)} of every file under `d` (top-level folders named in `skip` left out)."
@@ -405,21 +556,24 @@ def stamp_holds(stamp: Path, key: str, root: Path) -> bool:
         if not p.exists() or sha256_file(p) != sha: return False
     return True
 
-def record_reproduce(root: Path, cfg: dict, timings: dict, total: float, fresh: bool = True) -> Path:
+def record_reproduce(root: Path, cfg: dict, timings: dict, total: float, fresh: bool = True, lanes: int = 1,
+                     tree_peak_mib: float | None = None) -> Path:
     """Write the wall time of every stage and notebook of this run and its peak memory: to `<results_dir>/bench/reproduce.json`
     for a run that started without the profile's run folder (every stage computed), else to `reproduce_rerun.json`."""
     import resource
     from route2step.results import write_bench
-    peak = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
+    largest = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
+    mem = {'peak_rss_mib': round(max(largest, tree_peak_mib or 0), 1), 'largest_process_rss_mib': round(largest, 1)}
+    if tree_peak_mib: mem['peak_rss_note'] = 'peak of every process of the run together (sampled each second), side-by-side stages included'
     return write_bench('reproduce' if fresh else 'reproduce_rerun',
-                       {'profile': cfg['profile'], 'fresh': fresh, 'total_seconds': round(total, 1), 'peak_rss_mib': round(peak, 1),
+                       {'profile': cfg['profile'], 'fresh': fresh, 'lanes': lanes, 'total_seconds': round(total, 1), **mem,
                         'seconds': timings}, out_dir=root / cfg['results_dir'] / 'bench',
                        goals={'total_seconds': ('<= 3600 for embedded, <= 600 for smoke, from a fresh clone' if fresh else
                                                 'fast: stages and notebooks whose inputs are unchanged are not recomputed')},
                        notes=('every stage computed (the run started without ' + cfg['run_dir'] + ')') if fresh else
                              'stages and notebooks whose inputs were unchanged were not recomputed (0 s or a few seconds)')
 
-# %% ../nbs/90_cli.ipynb #bdaa7bee
+# %% ../nbs/90_cli.ipynb #4fbae154
 def cmd_transfer(args) -> int:
     from route2step.transfer import evaluate_transfer, TRANSFER_POLICIES
     from route2step.metrics import aggregate
@@ -431,7 +585,7 @@ def cmd_transfer(args) -> int:
             print(f"{pol} {'+MIA' if with_mia else 'base'}: {a['episodes']} episodes  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  NE {a['NE']:.2f}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #43820057
+# %% ../nbs/90_cli.ipynb #fa7280ef
 def cmd_serve(args) -> int:
     from route2step.deploy import ServerConfig, load_agent_factory, serve
     root, cfg = _repo_and_profile(args)
@@ -514,7 +668,7 @@ def cmd_trials(args) -> int:
         print(f"trials {method}: {sum(e['outcome'] == 'success' for e in ends)}/{len(ends)} successful -> {d.relative_to(root)}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #4fbae154
+# %% ../nbs/90_cli.ipynb #f296ec9f
 def parse_grid(items: Sequence[str]) -> dict[str, list]:
     "`['a=1,2', 'b=x']` → `{'a': [1, 2], 'b': ['x']}` (values read as YAML scalars)."
     import yaml
@@ -553,7 +707,7 @@ def sweep_rows(points: Sequence[dict], outputs: Sequence) -> list[dict]:
         for r in (o if isinstance(o, list) else [o]): rows.append({**p, **r})
     return rows
 
-# %% ../nbs/90_cli.ipynb #fa7280ef
+# %% ../nbs/90_cli.ipynb #e4a879dc
 def _find_notebook(root: Path, name: str) -> Path:
     p = Path(name)
     for c in (p, root / p, root / 'nbs' / 'sweeps' / p, root / 'nbs' / 'paper' / p):
@@ -582,7 +736,7 @@ def cmd_sweep(args) -> int:
         if not js.exists():
             tmp = js.with_suffix('.json.partial')
             pm.execute_notebook(str(nb), str(work / f'{pid}.ipynb'), cwd=str(nb.parent), kernel_name='python3', progress_bar=False,
-                                parameters={'profile': cfg['profile'], 'repo_root': str(root), 'sweep_out': str(tmp), **p})
+                                parameters={'profile': profile_parameter(cfg, root), 'repo_root': str(root), 'sweep_out': str(tmp), **p})
             if not tmp.exists(): raise RuntimeError(f"{nb}: point {pid} wrote nothing to sweep_out ({work / f'{pid}.ipynb'} has the run)")
             tmp.replace(js)
         outs.append(json.loads(js.read_text()))
@@ -609,7 +763,7 @@ def cmd_sweep(args) -> int:
     print(f"{len(points)} point(s) -> {written[0]}")
     return 0
 
-# %% ../nbs/90_cli.ipynb #f296ec9f
+# %% ../nbs/90_cli.ipynb #5e0e53e8
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog='route2step', formatter_class=argparse.RawDescriptionHelpFormatter,
         description="Route2Step, reproduced: E-SPA alignment, MIA/MAG training, rollouts, probes and evaluation for VLN-CE.",
@@ -717,6 +871,7 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Train what the named variants need (default: the profile's list): mia+S, mag+A, mag+A_implicit, "
                                     "mag+G, unified+SG. Cached by settings; resumable.")
     va.add_argument('--profile', default='embedded'); va.add_argument('--variant', nargs='+', help='variant names (see route2step.variants.VARIANTS)')
+    va.add_argument('--checkpoint', nargs='+', help='only these correction checkpoints (e.g. mag+A; reproduce trains them side by side)')
     va.add_argument('--force', action='store_true'); va.add_argument('--quiet', action='store_true')
     va.set_defaults(func=cmd_variants)
 
@@ -794,6 +949,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
     r.add_argument('--notebook', nargs='+', help='only these paper notebooks (names without .ipynb)')
     r.add_argument('--force', action='store_true', help='rerun every notebook, even those whose inputs are unchanged since they last ran')
+    r.add_argument('--lanes', type=int, help="independent stages and notebooks run side by side in this many processes, the cores "
+                                             "shared out among them (default: the profile's reproduce.lanes, else 1)")
     r.set_defaults(func=cmd_reproduce)
     return p
 
@@ -814,6 +971,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 
-# %% ../nbs/90_cli.ipynb #edabb3e2
+# %% ../nbs/90_cli.ipynb #8ff672ed
 if __name__ == '__main__' and 'IPython' not in sys.modules:     # `python -m route2step.cli ...`, e.g. under torchrun
     sys.exit(main())

@@ -20,7 +20,7 @@ import numpy as np
 __all__ = ['STOP', 'MOVE_FORWARD', 'TURN_LEFT', 'TURN_RIGHT', 'FORWARD_STEP_M', 'TURN_ANGLE_DEG', 'MAX_EPISODE_STEPS',
            'SUCCESS_DISTANCE_M', 'Action', 'as_action', 'wrap_angle', 'angular_distance', 'heading_from_quaternion',
            'quaternion_from_heading', 'forward_vector', 'Pose', 'Episode', 'Trajectory', 'rollout_poses', 'Alignment',
-           'semantic_waypoints', 'atomic_write']
+           'semantic_waypoints', 'atomic_write', 'cpu_threads']
 
 # %% ../nbs/00_core.ipynb #d9411469
 class Action(IntEnum):
@@ -374,3 +374,13 @@ def atomic_write(path: str | os.PathLike, mode: str = 'w', encoding: str | None 
     except BaseException:
         if os.path.exists(tmp): os.unlink(tmp)
         raise
+
+# %% ../nbs/00_core.ipynb #94607bb6
+def cpu_threads() -> int:
+    "The CPU threads a stage may use: `ROUTE2STEP_THREADS` when set, else every core."
+    v = os.environ.get('ROUTE2STEP_THREADS', '').strip()
+    if not v: return max(1, os.cpu_count() or 1)
+    try: n = int(v)
+    except ValueError: n = 0
+    if n < 1: raise ValueError(f"environment variable ROUTE2STEP_THREADS must be a whole number >= 1, got {v!r}")
+    return n

@@ -16,7 +16,7 @@ from typing import Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
-from .core import Pose, forward_vector, angular_distance, atomic_write
+from .core import Pose, forward_vector, angular_distance, atomic_write, cpu_threads
 from .navgrid import require
 
 # %% auto #0
@@ -261,7 +261,7 @@ def train_world_encoder(world_dir: str | Path, out_dir: str | Path, *, epochs: i
     if not force and (out / 'train.json').exists() and (out / 'model.pt').exists():
         done = json.loads((out / 'train.json').read_text())
         if done.get('settings') == json.loads(json.dumps(settings)): return done
-    torch = require('torch', 'models'); torch.set_num_threads(max(1, os.cpu_count() or 1))
+    torch = require('torch', 'models'); torch.set_num_threads(cpu_threads())
     t0 = time.time()
     X, caps = caption_pairs(world, 'train', stride=stride, width=width, height=height, seed=seed, progress=progress)
     enc = tiny_clip(seed=seed)

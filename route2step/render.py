@@ -87,6 +87,7 @@ class SceneRenderer:
         except Exception as e:
             self.close(); raise ValueError(f"{path}: Panda3D cannot load this glTF scene ({type(e).__name__}: {e})") from None
         model.instance_to(self._root)
+        self._root.set_bin('unsorted', 0)      # draw in the scene's own order: coplanar surfaces resolve the same way in every process
         if lighting:
             amb = AmbientLight('ambient'); amb.set_color((0.58, 0.58, 0.58, 1)); self._root.set_light(self._root.attach_new_node(amb))
             sun = DirectionalLight('sun'); sun.set_color((0.52, 0.52, 0.5, 1))

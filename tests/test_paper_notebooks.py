@@ -61,7 +61,7 @@ def test_embedded_world(smoke_run):
 
 
 def test_espa_alignment_and_settings(smoke_run):
-    df = pd.read_csv(SMOKE / 'espa_alignment.csv')
+    df = pd.read_csv(SMOKE / 'tables/espa_alignment.csv')
     emb = df[df.data == 'embedded val_unseen']
     assert {'uniform split', 'E-SPA, action + duration', 'E-SPA, full'} <= set(emb.method)
     assert ((df.frame_step_accuracy >= 0) & (df.frame_step_accuracy <= 1)).all()
@@ -73,7 +73,7 @@ def test_espa_alignment_and_settings(smoke_run):
 
 
 def test_mapping_accuracy_and_off_path_probe(smoke_run):
-    m = pd.read_csv(SMOKE / 'mapping_accuracy.csv')
+    m = pd.read_csv(SMOKE / 'tables/mapping_accuracy.csv')
     emb = m[m.data.str.startswith('embedded')].set_index(['data', 'method'])
     for split in ('train', 'val_unseen'):
         plain = emb.loc[(f'embedded {split} (FG-R2R format)', 'projection')]
@@ -231,6 +231,32 @@ def test_a_second_reproduce_gives_identical_tables(smoke_run, shared_data):
     assert 'cached' not in r.stdout                          # --force: every notebook ran again
     changed = [p.name for p in tables if p.read_bytes() != before[p]]
     assert not changed, f"tables differ between two runs: {changed}"
+
+
+def test_a_run_from_scratch_gives_identical_tables(smoke_run, shared_data, tmp_path):
+    """The whole chain again, world to notebooks, in a second run folder (the smoke profile under another name): every
+    table is the same byte for byte, but for wall-clock columns and the profile's name."""
+    import shutil
+    again = REPO / 'runs' / 'smoke_again'
+    shutil.rmtree(again, ignore_errors=True)
+    prof = tmp_path / 'smoke_again.yaml'
+    prof.write_text((REPO / 'configs' / 'smoke.yaml').read_text().replace('runs/smoke', 'runs/smoke_again')
+                    .replace('\nprofile: smoke\n', '\nprofile: smoke_again\n'))
+    try:
+        r = subprocess.run([EXE, 'reproduce', '--profile', str(prof)], cwd=REPO, capture_output=True, text=True,
+                           env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+        tables = sorted((SMOKE / 'tables').glob('*.csv'))
+        assert len(tables) > 20 and sorted(p.name for p in (again / 'results' / 'tables').glob('*.csv')) == [p.name for p in tables]
+        differ = []
+        for p in tables:
+            a = pd.read_csv(p).drop(columns=['train_minutes'], errors='ignore')
+            b = pd.read_csv(again / 'results' / 'tables' / p.name).drop(columns=['train_minutes'], errors='ignore')
+            b.columns = [c.replace('smoke_again', 'smoke') for c in b.columns]
+            if not a.equals(b): differ.append(p.name)
+        assert not differ, f"tables differ between two runs from scratch: {differ}"
+    finally:
+        shutil.rmtree(again, ignore_errors=True)
 
 
 def test_a_finished_reproduce_is_not_recomputed(smoke_run, shared_data):
