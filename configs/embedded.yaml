@@ -50,7 +50,7 @@ sft:
   eval: {stride: 4, max_episodes: 40}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on an evenly spread val_unseen subset with a 120-step limit
+# from the expert-path ones (D_E replay 1:1); evaluation on 32 evenly spread val_unseen episodes with a 120-step limit
 # (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
 variants:
   rollout_episodes: 48
@@ -58,7 +58,7 @@ variants:
   replay: 1.0
   finetune: {max_steps: 80, batch_size: 32, learning_rate: 0.0005, save_steps: 40, logging_steps: 10}
   eval_split: val_unseen
-  eval_episodes: 40
+  eval_episodes: 32
   max_steps: 120
   workers: 2
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
@@ -74,9 +74,9 @@ deploy:
   method: level_separated
   controlled: {task: 0, trials: 4, methods: [unified, unified+MIA, level_separated]}
 # Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill): MIA direct on
-# every 4th on-path frame of 40 val_unseen episodes and every 16th pose of each off-path query.
+# every 4th on-path frame of 40 val_unseen episodes and every 20th pose of each off-path query.
 notebooks:
-  semantic_progress_robustness: {max_episodes: 40, stride: 4, deviated_stride: 16}
+  semantic_progress_robustness: {max_episodes: 40, stride: 4, deviated_stride: 20}
 # How `route2step reproduce` uses the machine: independent stages and notebooks run side by side in 2 processes with one CPU
 # thread each (the small models run at batch size one, which leaves a second core mostly idle).
 reproduce:
