@@ -346,6 +346,11 @@ def lane_env(lanes: int) -> dict:
     t = str(max(1, (os.cpu_count() or 1) // max(1, lanes)))
     return {**os.environ, 'OMP_NUM_THREADS': t, 'MKL_NUM_THREADS': t, 'ROUTE2STEP_THREADS': t}
 
+def _shown(p: Path, root: Path) -> str:
+    "`p` relative to the repository when it is inside it (a profile may put its run folder anywhere)."
+    p = Path(p)
+    return str(p.relative_to(root)) if p.is_relative_to(root) else str(p)
+
 def _tail(p: Path, n: int = 15) -> str:
     try: return '\n'.join(p.read_text(errors='replace').splitlines()[-n:])
     except OSError: return ''
@@ -410,10 +415,10 @@ def cmd_reproduce(args) -> int:
     def timed(name, f, *a):
         t0 = time.time(); rc = f(*a); timings[name] = round(time.time() - t0, 1); return rc
     def side_by_side(jobs: dict[str, list[str]]) -> int:
-        "independent stages as processes in `lanes` lanes (in this process, one after the other, when lanes is 1)"
+        "independent stages as processes, `lanes` at a time (only when lanes > 1; else they run in this process)"
         order = longest_first(list(jobs), past)
         print(f"{', '.join(order)}: {lanes} side by side, {lane_env(lanes)['OMP_NUM_THREADS']} CPU thread(s) each; "
-              f"logs in {log_dir.relative_to(root)}/", flush=True)
+              f"logs in {_shown(log_dir, root)}/", flush=True)
         def after(name, rc, s):
             timings[name] = s
             print(f"      {name}: {'done' if rc == 0 else f'FAILED (exit {rc})'} in {s:.0f} s", flush=True)
@@ -421,7 +426,7 @@ def cmd_reproduce(args) -> int:
         res = run_side_by_side({n: jobs[n] for n in order}, lanes, log_dir, env=lane_env(lanes), cwd=root, after=after)
         bad = [n for n, (rc, _) in res.items() if rc]
         for n in bad:
-            print(f"FAILED: {n}; the end of {log_file(log_dir, n).relative_to(root)}:\n{_tail(log_file(log_dir, n))}", file=sys.stderr)
+            print(f"FAILED: {n}; the end of {_shown(log_file(log_dir, n), root)}:\n{_tail(log_file(log_dir, n))}", file=sys.stderr)
         timings[f"side by side: {', '.join(order)}"] = round(time.time() - t0, 1)
         return 1 if bad else 0
     t_start, memory = time.time(), TreeMemory()
