@@ -104,3 +104,13 @@ def test_evaluate_and_sweep_bad_input_names_it():
 def test_rollouts_on_a_profile_without_a_world_says_so():
     r = run('rollouts', '--profile', 'paper')
     assert r.returncode == 2 and "paper.yaml: the profile has no 'world:' section" in r.stderr
+
+
+def test_variants_and_reproduce_bad_input_names_it(tmp_path):
+    r = run('variants', '--profile', 'smoke', '--checkpoint', 'mag+Z')
+    assert r.returncode == 2 and 'unknown correction checkpoint(s) mag+Z' in r.stderr and 'mag+A' in r.stderr
+    prof = tmp_path / 'bad_lanes.yaml'
+    prof.write_text('profile: bad_lanes\nresults_dir: runs/bad_lanes/results\nrun_dir: runs/bad_lanes\nreproduce: {lanes: two}\n')
+    r = run('reproduce', '--profile', str(prof), cwd=Path(__file__).resolve().parent.parent)
+    assert r.returncode == 2 and 'bad_lanes.yaml: reproduce.lanes must be a whole number >= 1' in r.stderr
+    assert not (Path(__file__).resolve().parent.parent / 'runs' / 'bad_lanes').exists()    # nothing written
