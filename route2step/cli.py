@@ -298,9 +298,10 @@ def profile_parameter(cfg: dict, root: Path) -> str:
 def reproduce_lanes(cfg: dict, requested: int | None = None) -> int:
     """How many stages or notebooks run side by side: `--lanes`, else the profile's `reproduce: {lanes: N}`, else 1;
     never more than the machine's cores."""
-    n = requested if requested is not None else (cfg.get('reproduce') or {}).get('lanes', 1)
+    if requested is not None: n, what = requested, '--lanes'
+    else: n, what = (cfg.get('reproduce') or {}).get('lanes', 1), f"{cfg.get('_path', 'profile')}: reproduce.lanes"
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"{cfg.get('_path', 'profile')}: reproduce.lanes must be a whole number >= 1, got {n!r}")
+        raise ValueError(f"{what} must be a whole number >= 1, got {n!r}")
     return min(n, os.cpu_count() or 1)
 
 def recorded_seconds(root: Path, cfg: dict) -> dict[str, float]:
