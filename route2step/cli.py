@@ -217,10 +217,13 @@ def cmd_perturb(args) -> int:
 
 # %% ../nbs/90_cli.ipynb #45587699
 def cmd_train(args) -> int:
-    from route2step.sft import train_stage
+    from route2step.sft import train_stage, end_distributed
     root, cfg = _repo_and_profile(args)
-    h = train_stage(root, cfg, args.module, out_dir=args.out, max_steps=args.max_steps, ddp_backend=args.ddp_backend,
-                    force=args.force, progress=not args.quiet)
+    try: h = train_stage(root, cfg, args.module, out_dir=args.out, max_steps=args.max_steps, ddp_backend=args.ddp_backend,
+                         force=args.force, progress=not args.quiet)
+    except BaseException: end_distributed(wait=False); raise      # no barrier: the other ranks may never reach it
+    end_distributed()
+    if int(os.environ.get('RANK', '0')) != 0: return 0           # under torchrun, rank 0 reports
     if h:
         losses = [x['loss'] for x in h.get('history', []) if 'loss' in x]
         print(f"{args.module}: {h.get('samples')} samples, world size {h.get('world_size')}, loss {losses[0] if losses else float('nan'):.3f} -> "

@@ -24,8 +24,8 @@ from .navgrid import require
 
 # %% auto #0
 __all__ = ['next_actions', 'expert_samples', 'write_samples', 'read_samples', 'FrameSource', 'sample_messages', 'encode_sample',
-           'collate', 'SampleDataset', 'TrainConfig', 'freeze_vision', 'apply_lora', 'train_sft', 'eval_mia_on_path',
-           'eval_mag_next_action', 'stage_settings', 'train_stage']
+           'collate', 'SampleDataset', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft',
+           'end_distributed', 'eval_mia_on_path', 'eval_mag_next_action', 'stage_settings', 'train_stage']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -185,6 +185,27 @@ def apply_lora(model, rank: int = 16):
                           modules_to_save=['merger'])
     return peft.get_peft_model(model, cfg)
 
+_RESUMING_TRAINER = None
+
+def resuming_trainer():
+    "The Trainer class `train_sft` uses: the Hugging Face one, with a resume that really restores the weights (see below)."
+    global _RESUMING_TRAINER
+    if _RESUMING_TRAINER is not None: return _RESUMING_TRAINER
+    transformers = require('transformers', 'models')
+
+    class ResumingTrainer(transformers.Trainer):
+        def _load_from_checkpoint(self, resume_from_checkpoint, model=None):
+            m = model if model is not None else self.model
+            weights = Path(resume_from_checkpoint) / 'model.safetensors'
+            if not isinstance(m, transformers.PreTrainedModel) or not weights.exists():
+                return super()._load_from_checkpoint(resume_from_checkpoint, model)     # LoRA adapters, sharded, FSDP
+            saved = type(m).from_pretrained(resume_from_checkpoint, dtype=next(m.parameters()).dtype)  # applies the key mapping
+            m.load_state_dict(saved.state_dict(), strict=True)                         # a mismatch is an error, not a warning
+            del saved
+
+    _RESUMING_TRAINER = ResumingTrainer
+    return ResumingTrainer
+
 def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, config: TrainConfig = TrainConfig(),
               template: PromptTemplate = COMPACT, progress: bool = True) -> dict:
     "Fine-tune `model` on `samples` (see above); returns {'final': path, 'history': [...], 'counts': {...}}."
@@ -203,7 +224,7 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
         ddp_backend=config.ddp_backend, ddp_find_unused_parameters=False, disable_tqdm=not progress, use_cpu=not gpu)
     ds = SampleDataset(samples, frame_source, processor, template)
     pad = processor.tokenizer.pad_token_id
-    trainer = transformers.Trainer(model=model, args=args, train_dataset=ds, data_collator=lambda b: collate(b, pad))
+    trainer = resuming_trainer()(model=model, args=args, train_dataset=ds, data_collator=lambda b: collate(b, pad))
     if not progress: trainer.remove_callback(transformers.trainer_callback.PrinterCallback)   # quiet: no per-log prints either
     resume = any(out.glob('checkpoint-*'))
     t0 = time.time()
@@ -219,9 +240,19 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
                                                        'world_size': args.world_size, 'samples': len(ds),
                                                        'samples_per_s': config.max_steps * config.batch_size * config.grad_accum * args.world_size / max(secs, 1e-9),
                                                        'config': asdict(config)}, indent=1))
+    trainer.accelerator.wait_for_everyone()              # no rank returns before rank 0 has written the checkpoint
     return {'final': final, 'history': hist, 'counts': counts, 'seconds': secs, 'world_size': args.world_size}
 
-# %% ../nbs/32_sft.ipynb #f1840d7b
+def end_distributed(wait: bool = True) -> bool:
+    "Leave the process group, if this process is in one (after a barrier unless `wait=False`, e.g. on an error)."
+    import sys
+    torch = sys.modules.get('torch')
+    if torch is None or not torch.distributed.is_available() or not torch.distributed.is_initialized(): return False
+    if wait: torch.distributed.barrier()
+    torch.distributed.destroy_process_group()
+    return True
+
+# %% ../nbs/32_sft.ipynb #c4e74a36
 def eval_mia_on_path(mia, episodes, trajectories: dict, alignments: dict, frame_source: FrameSource, encoder=None,
                      stride: int = 3, max_episodes: int | None = None) -> dict:
     "Strict on-path accuracy (%) of MIA over expert frames, and the always-first-step baseline."
@@ -251,7 +282,7 @@ def eval_mag_next_action(mag, episodes, trajectories: dict, alignments: dict, fr
             hit += acts[0] == tr.actions[t]; fwd += tr.actions[t] == MOVE_FORWARD; n += 1
     return {'queries': n, 'accuracy': 100.0 * hit / max(n, 1), 'baseline_always_forward': 100.0 * fwd / max(n, 1)}
 
-# %% ../nbs/32_sft.ipynb #258ccfd8
+# %% ../nbs/32_sft.ipynb #94b8f0a5
 def stage_settings(cfg: dict, module: str) -> dict:
     "The resolved `sft` settings of a profile for `module`."
     s = dict(cfg.get('sft') or {})
@@ -295,14 +326,15 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     template = TEMPLATES[st['template']]
     samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'])
     out.mkdir(parents=True, exist_ok=True)
-    write_samples(samples, out / 'samples.jsonl')
+    main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
+    if main_rank: write_samples(samples, out / 'samples.jsonl')
     if st['base_model']: model, proc = load_local(root / st['base_model'])
     else: model, proc = build_tiny([e.instruction_text for e in sp.episodes], st['size'], seed=st['seed'], image_size=st['image_size'])
     fs = FrameSource(world / 'scene_datasets', st['frame_width'], st['frame_height'])
     res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress)
     fs.close()
     h = json.loads(done.read_text()) if done.exists() else {}
-    if h:
+    if h and main_rank:
         h.update({'stage': key, 'world_generator': json.loads((world / 'world.json').read_text()).get('generator'),
                   'parameters': sum(p.numel() for p in model.parameters())})
         done.write_text(json.dumps(h, indent=1))
