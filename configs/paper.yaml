@@ -31,7 +31,7 @@ espa:
 # (8 per device x 4 accumulation steps x 4 ranks), lr 1e-5 for expert-path initialisation, bf16, DeepSpeed ZeRO-3.
 # Launch: torchrun --nproc_per_node 4 -m route2step.cli train --profile paper --module mia
 sft:
-  stages: []
+  stages: [mia, mag, unified]
   template: released
   alignment: espa
   base_model: ${ROUTE2STEP_DATA:-data}/models/Qwen2.5-VL-3B-Instruct
@@ -40,6 +40,21 @@ sft:
   frame_height: 480
   mia: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
   mag: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
-  unified: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
+  unified: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8,
+            base_model: "${ROUTE2STEP_DATA:-data}/models/Qwen2.5-VL-7B-Instruct"}
   # the corrective stage (expert-path + corrective samples) continues from the expert-path checkpoints at 5e-6
   corrective: {learning_rate: 0.000005}
+# Corrective rollouts on R2R-CE train (every episode; MAG samples at temperature 0.5, three rollouts per segment, an
+# intervention-assisted rollout when all fail), the correction checkpoints (expert-path + corrective samples, one
+# replayed D_E sample per corrective one, lr 5e-6; the step count is ours, the paper does not give it), and the
+# evaluation on all of val_unseen with the 500-step limit. `route2step reproduce --profile paper` runs these stages
+# after the training above (whose finished checkpoints, e.g. from the torchrun launch, it reuses).
+variants:
+  rollout_episodes: null
+  rollouts: {n_rollouts: 3, temperature: 0.5}
+  replay: 1.0
+  finetune: {max_steps: 3000, batch_size: 8, grad_accum: 4, learning_rate: 0.000005, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
+  eval_split: val_unseen
+  eval_episodes: null
+  max_steps: 500
+  workers: 1

@@ -22,9 +22,9 @@ __all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'w
            'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
            'cmd_evaluate', 'paper_notebooks', 'profile_parameter', 'reproduce_lanes', 'recorded_seconds',
            'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory',
-           'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'record_reproduce',
-           'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id',
-           'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+           'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds',
+           'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points',
+           'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -169,12 +169,11 @@ def load_profile_encoder(root: Path, cfg: dict):
 def cmd_espa(args) -> int:
     from route2step.data import load_split
     from route2step.espa import ESPAConfig, espa_split
+    from route2step.sources import split_files, env_factory
     root, cfg = _repo_and_profile(args)
-    w = world_settings(cfg)
-    if args.episodes: ep_path = Path(args.episodes)
-    elif w: ep_path = _abs(root, w['out']) / 'datasets' / 'R2R_embedded' / args.split / f"{args.split}.json.gz"
-    else: raise ValueError(f"profile {cfg['profile']} has no embedded world: give --episodes (an R2R-CE split file)")
-    sp = load_split(ep_path, args.gt)
+    if args.episodes: ep_path, gt = Path(args.episodes), args.gt
+    else: ep_path, gt = split_files(root, cfg, args.split)    # the world's split, or R2R-CE's under the profile's dataset_roots
+    sp = load_split(ep_path, args.gt or gt)
     steps = None
     if args.steps == 'ground-truth':
         from route2step.worlds import read_steps
@@ -184,10 +183,8 @@ def cmd_espa(args) -> int:
     enc = None if args.no_encoder else load_profile_encoder(root, cfg)
     env = None
     if enc is not None:
-        from route2step.sim import make_env
         e = cfg['espa']['encoder']
-        env = make_env(cfg.get('simulator', 'embedded'), scenes_dir=_abs(root, w['out']) / 'scene_datasets' if w else _abs(root, cfg['data_root']) / 'scene_datasets',
-                       width=e.get('frame_width', 64), height=e.get('frame_height', 48))
+        env = env_factory(root, cfg, width=e.get('frame_width', 64), height=e.get('frame_height', 48))()
     kw = {k: v for k, v in (cfg.get('espa') or {}).items() if k in ESPAConfig.__dataclass_fields__}
     out = Path(args.out) if args.out else root / cfg['run_dir'] / 'espa' / f"{args.split}_{args.steps}.jsonl"
     counts = espa_split(sp.episodes, sp.trajectories, out, steps=steps, encoder=enc, env=env, config=ESPAConfig(**kw),
@@ -398,6 +395,40 @@ class TreeMemory:
         if self._me: self._t.join(); self.sample()
         return round(self.peak_mib, 1)
 
+def real_data_preflight(root: Path, cfg: dict) -> list[str]:
+    """What a real-data profile (no embedded world) lacks for its stages: the simulator, the R2R-CE splits, the scenes,
+    the base checkpoint and the E-SPA encoder's. Empty when everything is in place; nothing is read beyond existence."""
+    from route2step.sources import simulator, split_files, scenes_dir
+    problems = []
+    try: sim = simulator(cfg)
+    except ValueError as e: return [str(e)]
+    if sim == 'habitat':
+        try: import habitat_sim  # noqa: F401
+        except ImportError:
+            from route2step.habitat import HABITAT_HINT
+            problems.append(' '.join(HABITAT_HINT.split()))
+    splits = ['train'] if (cfg.get('sft') or {}).get('stages') else []
+    if cfg.get('variants'):
+        from route2step.variants import variant_settings
+        splits += ['train', variant_settings(cfg)['eval_split']]
+    for sp in dict.fromkeys(splits):
+        try: split_files(root, cfg, sp)
+        except (FileNotFoundError, ValueError) as e: problems.append(str(e))
+    try:
+        sd = scenes_dir(root, cfg)
+        if not sd.is_dir(): problems.append(f"{sd}: no scenes folder (Matterport3D scenes, see data_manifests/matterport3d.yaml)")
+    except ValueError as e: problems.append(str(e))
+    s = cfg.get('sft') or {}
+    from route2step.sft import stage_settings
+    for m in s.get('stages') or []:
+        b = stage_settings(cfg, m)['base_model']
+        if b and not (_abs(root, b) / 'config.json').exists() and f"{_abs(root, b)}:" not in ' '.join(problems):
+            problems.append(f"{_abs(root, b)}: no base checkpoint for {m} (sft.base_model; see data_manifests/)")
+    enc = (cfg.get('espa') or {}).get('encoder') or {}
+    if s.get('stages') and enc.get('checkpoint') and not _abs(root, enc['checkpoint']).exists():
+        problems.append(f"{_abs(root, enc['checkpoint'])}: no E-SPA encoder checkpoint (espa.encoder.checkpoint; see data_manifests/clip_vit_l14.yaml)")
+    return problems
+
 def cmd_reproduce(args) -> int:
     from types import SimpleNamespace
     from route2step.results import find_repo_root, load_profile
@@ -434,40 +465,56 @@ def cmd_reproduce(args) -> int:
         timings[f"side by side: {', '.join(order)}"] = round(time.time() - t0, 1)
         return 1 if bad else 0
     t_start, memory = time.time(), TreeMemory()
-    if world_settings(cfg):                               # the stages every embedded-profile notebook reads
+    has_world, modules = bool(world_settings(cfg)), list((cfg.get('sft') or {}).get('stages') or [])
+    stages = not getattr(args, 'no_stages', False)      # --no-stages: the notebooks alone, over the stage outputs as they are
+    if stages and has_world:                                         # the stages every embedded-profile notebook reads
         rc = timed('world', cmd_world, SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
         if rc: return rc
-        modules = (cfg.get('sft') or {}).get('stages', [])
+    elif stages and (modules or cfg.get('variants')):    # a real-data profile: check everything it needs before starting
+        problems = real_data_preflight(root, cfg)
+        if problems:
+            print(f"profile {cfg['profile']}: the real-data chain cannot start:\n" + '\n'.join(f"  - {p}" for p in problems) +
+                  "\n(see data_manifests/ and `route2step data check`; the README's paper-profile section lists the set-up)", file=sys.stderr)
+            return 2
+        from route2step.sources import alignment_source
+        if modules and alignment_source(cfg) == 'espa':
+            rc = timed('espa train', cmd_espa, SimpleNamespace(profile=args.profile, split='train', episodes=None, gt=None, steps='normalized',
+                                                                no_encoder=False, out=None, limit=None, quiet=True))
+            if rc: return rc
+    if stages and (has_world or modules):
         if lanes > 1:
-            jobs = {'encoder': cli + ['encoder', 'train', '--profile', profile_arg, '--quiet'],
-                    'perturb': cli + ['perturb', '--profile', profile_arg, '--split', 'val_unseen', '--seed', '0', '--quiet']}
+            jobs = {}
+            if has_world:
+                jobs = {'encoder': cli + ['encoder', 'train', '--profile', profile_arg, '--quiet'],
+                        'perturb': cli + ['perturb', '--profile', profile_arg, '--split', 'val_unseen', '--seed', '0', '--quiet']}
             jobs.update({f'train {m}': cli + ['train', '--profile', profile_arg, '--module', m, '--quiet'] for m in modules})
             if side_by_side(jobs): return 1
         else:
-            rc = timed('encoder', cmd_encoder_train, SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
-            if rc: return rc
-            rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
-            if rc: return rc
+            if has_world:
+                rc = timed('encoder', cmd_encoder_train, SimpleNamespace(profile=args.profile, epochs=None, force=False, quiet=False))
+                if rc: return rc
+                rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
+                if rc: return rc
             for module in modules:
                 rc = timed(f'train {module}', cmd_train, SimpleNamespace(profile=args.profile, module=module, out=None, max_steps=None, ddp_backend=None, force=False, quiet=True))
                 if rc: return rc
-        if cfg.get('variants'):
-            from route2step.variants import checkpoints_needed, variant_settings, CHECKPOINTS
-            stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True)
-            rc = timed('rollouts', cmd_rollouts, stage())
+    if stages and cfg.get('variants'):
+        from route2step.variants import checkpoints_needed, variant_settings, CHECKPOINTS
+        stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True)
+        rc = timed('rollouts', cmd_rollouts, stage())
+        if rc: return rc
+        corrections = [c for c in checkpoints_needed(variant_settings(cfg)['names']) if c in CHECKPOINTS]
+        if lanes > 1 and len(corrections) > 1:
+            if side_by_side({f'variants {c}': cli + ['variants', '--profile', profile_arg, '--checkpoint', c, '--quiet'] for c in corrections}): return 1
+        else:
+            rc = timed('variants', cmd_variants, stage())
             if rc: return rc
-            corrections = [c for c in checkpoints_needed(variant_settings(cfg)['names']) if c in CHECKPOINTS]
-            if lanes > 1 and len(corrections) > 1:
-                if side_by_side({f'variants {c}': cli + ['variants', '--profile', profile_arg, '--checkpoint', c, '--quiet'] for c in corrections}): return 1
-            else:
-                rc = timed('variants', cmd_variants, stage())
-                if rc: return rc
-            for name, f in (('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
-                rc = timed(name, f, stage())
-                if rc: return rc
-        if cfg.get('deploy'):
-            rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
+        for name, f in (('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
+            rc = timed(name, f, stage())
             if rc: return rc
+    if stages and has_world and cfg.get('deploy'):
+        rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
+        if rc: return rc
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in "
           f"{out_dir.relative_to(root)}/" + (f", {lanes} side by side" if lanes > 1 else ''), flush=True)
     t_all, results_dir, n_cached = time.time(), root / cfg['results_dir'], 0
@@ -506,7 +553,7 @@ def cmd_reproduce(args) -> int:
               f"(papermill's output: {log_file(log_dir, n)})\n{_tail(log_file(log_dir, n), 8)}", file=sys.stderr)
     if bad: return 1
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s" + (f" ({n_cached} cached)" if n_cached else ''))
-    if not args.notebook: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh, lanes=lanes, tree_peak_mib=memory.stop())
+    if not args.notebook and stages: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh, lanes=lanes, tree_peak_mib=memory.stop())
     return 0
 
 # What a paper notebook's result depends on, hashed: the notebook, its parameters, the profile file, the package's
@@ -839,8 +886,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Run E-SPA over a split: steps normalised from each instruction (the paper's pipeline) or the "
                                     "ground-truth steps; semantic costs from the profile's encoder; one record per instruction.")
     es.add_argument('--profile', default='embedded')
-    es.add_argument('--split', default='val_unseen', help='split of the profile\'s world (default val_unseen)')
-    es.add_argument('--episodes', help='an R2R-CE episodes file instead of the world\'s split')
+    es.add_argument('--split', default='val_unseen', help='split (default val_unseen): the profile\'s world\'s, or R2R-CE\'s under its dataset_roots')
+    es.add_argument('--episodes', help='an R2R-CE episodes file instead of the profile\'s split')
     es.add_argument('--gt', help='its gt file (default: beside it)')
     es.add_argument('--steps', choices=['normalized', 'ground-truth'], default='normalized')
     es.add_argument('--no-encoder', action='store_true', help='leave the semantic term out (no frames needed)')
@@ -958,6 +1005,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument('--profile', default='embedded', help='run profile: a name in configs/ (default: embedded)')
     r.add_argument('--notebook', nargs='+', help='only these paper notebooks (names without .ipynb)')
     r.add_argument('--force', action='store_true', help='rerun every notebook, even those whose inputs are unchanged since they last ran')
+    r.add_argument('--no-stages', action='store_true', help="only the notebooks, over the stages' outputs as they are (e.g. the "
+                                                             "paper profile's settings tables on a machine without its data)")
     r.add_argument('--lanes', type=int, help="independent stages and notebooks run side by side in this many processes, the cores "
                                              "shared out among them (default: the profile's reproduce.lanes, else 1)")
     r.set_defaults(func=cmd_reproduce)

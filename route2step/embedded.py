@@ -94,12 +94,7 @@ class EmbeddedEnv:
         "Execute one action: (observation, reward, terminated, truncated, info)."
         a = as_action(action)
         if self._done: raise RuntimeError("step() after the episode ended: call reset()")
-        collided = False
-        if a == Action.MOVE_FORWARD:
-            p, collided = ng.move(self.grid, self.pose.position, self.pose.heading, self.forward_step)
-            self.pose = Pose(p, self.pose.heading)
-        elif a == Action.TURN_LEFT: self.pose = Pose(self.pose.position, self.pose.heading + self.turn)
-        elif a == Action.TURN_RIGHT: self.pose = Pose(self.pose.position, self.pose.heading - self.turn)
+        self.pose, collided = self._move(self.pose, a)
         self.t += 1
         terminated = a == Action.STOP
         truncated = not terminated and self.t >= self.max_steps
@@ -132,6 +127,11 @@ class EmbeddedEnv:
         self._dist = self._goal_distance()
         return self._observation(False)
 
+    def peek(self, action, pose: Pose | None = None) -> Pose:
+        "The pose `action` leads to from `pose` (default: the agent's), without moving the agent, rendering or counting a step."
+        self._need_scene()
+        return self._move(self.pose if pose is None else pose, as_action(action))[0]
+
     def render(self, pose: Pose | None = None) -> np.ndarray:
         "The RGB frame from `pose` (default: the agent's), without moving the agent."
         if self._renderer is None: raise RuntimeError("this EmbeddedEnv was made with render=False")
@@ -155,6 +155,14 @@ class EmbeddedEnv:
         if math.isnan(y): p = self.grid.positions[n]
         else: p = np.array([pose.position[0], y, pose.position[2]])
         return Pose(p, pose.heading)
+
+    def _move(self, pose: Pose, a: Action) -> tuple[Pose, bool]:
+        if a == Action.MOVE_FORWARD:
+            p, collided = ng.move(self.grid, pose.position, pose.heading, self.forward_step)
+            return Pose(p, pose.heading), bool(collided)
+        if a == Action.TURN_LEFT: return Pose(pose.position, pose.heading + self.turn), False
+        if a == Action.TURN_RIGHT: return Pose(pose.position, pose.heading - self.turn), False
+        return pose, False
 
     def _goal_distance(self) -> float:
         return math.inf if self.goal is None else ng.geodesic_distance(self.grid, self.pose.position, self.goal)

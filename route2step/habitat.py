@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .core import (Action, Pose, as_action, heading_from_quaternion, quaternion_from_heading,
-                             FORWARD_STEP_M, TURN_ANGLE_DEG, MAX_EPISODE_STEPS)
+from .core import (Action, Pose, as_action, heading_from_quaternion, quaternion_from_heading, forward_vector,
+                             angular_distance, wrap_angle, STOP, TURN_LEFT, TURN_RIGHT, FORWARD_STEP_M, TURN_ANGLE_DEG,
+                             MAX_EPISODE_STEPS)
 from .sim import Observation
 
 # %% auto #0
@@ -70,6 +71,30 @@ class HabitatEnv:
         st.rotation = quat_from_coeffs(quaternion_from_heading(pose.heading))        # [x, y, z, w], as R2R-CE stores it
         return st
 
+    def scene_file(self, scene_id: str) -> Path:
+        "The file of an episode's `scene_id` (relative to `scenes_dir`, or absolute)."
+        p = Path(scene_id)
+        return p if p.is_absolute() else self.scenes_dir / p
+
+    @property
+    def pose(self) -> Pose:
+        "The agent's pose; setting it moves the agent without rendering (a frame comes from the next step or `set_pose`)."
+        return self._pose()
+
+    @pose.setter
+    def pose(self, pose: Pose):
+        self.sim.get_agent(0).set_state(self._state(pose))
+
+    def peek(self, action, pose: Pose | None = None) -> Pose:
+        "The pose `action` leads to from `pose` (default: the agent's), without moving the agent or counting a step."
+        a, p = as_action(action), self._pose() if pose is None else pose
+        if a == Action.MOVE_FORWARD:
+            end = np.asarray(p.position, float) + self.cfg['forward'] * forward_vector(p.heading)
+            return Pose(np.asarray(self.sim.pathfinder.try_step(np.asarray(p.position, np.float32), end.astype(np.float32)), float), p.heading)
+        if a in (Action.TURN_LEFT, Action.TURN_RIGHT):
+            return Pose(p.position, p.heading + math.radians(self.cfg['turn']) * (1 if a == Action.TURN_LEFT else -1))
+        return p
+
     def _pose(self) -> Pose:
         st = self.sim.get_agent(0).get_state()
         q = st.rotation
@@ -83,7 +108,7 @@ class HabitatEnv:
         options = dict(options or {})
         if 'episode' in options:
             ep = options['episode']; self.episode = ep
-            scene, start, goal = self.scenes_dir / ep.scene_id, ep.start_pose, ep.goal_position
+            scene, start, goal = self.scene_file(ep.scene_id), ep.start_pose, ep.goal_position
         elif 'scene' in options and 'start' in options:
             scene, start, goal = Path(options['scene']), options['start'], options.get('goal'); self.episode = None
         else: raise ValueError("reset needs options={'episode': Episode} or {'scene': path, 'start': Pose[, 'goal': xyz]}")
@@ -109,12 +134,19 @@ class HabitatEnv:
         path = self.hs.ShortestPath(); path.requested_start = np.asarray(a, np.float32); path.requested_end = np.asarray(b, np.float32)
         return float(path.geodesic_distance) if self.sim.pathfinder.find_path(path) else math.inf
 
-    def expert_action(self, goal=None, goal_heading=None, radius=None) -> int:
-        g = self.goal if goal is None else np.asarray(getattr(goal, 'position', goal), float)
+    def expert_action(self, goal=None, goal_heading=None, radius=None, heading_tol: float = math.radians(7.5)) -> int:
+        "The greedy geodesic follower's next action toward `goal`; at a `Pose` goal (or with `goal_heading`) it then turns to face its heading."
+        if isinstance(goal, Pose): goal, goal_heading = goal.position, goal.heading if goal_heading is None else goal_heading
+        g = self.goal if goal is None else np.asarray(goal, float)
+        if g is None: raise ValueError("expert_action: no goal given and the episode has none")
         r = self.expert_radius if radius is None else radius
         if r not in self._followers: self._followers[r] = self.hs.nav.GreedyGeodesicFollower(self.sim.pathfinder, self.sim.get_agent(0), goal_radius=r)
         name = self._followers[r].next_action_along(np.asarray(g, np.float32))
-        return {None: 0, 'stop': 0, 'move_forward': 1, 'turn_left': 2, 'turn_right': 3}[name]
+        a = {None: STOP, 'stop': STOP, 'move_forward': 1, 'turn_left': TURN_LEFT, 'turn_right': TURN_RIGHT}[name]
+        if a == STOP and goal_heading is not None:
+            h = self._pose().heading
+            if angular_distance(h, goal_heading) > heading_tol: return TURN_LEFT if wrap_angle(goal_heading - h) > 0 else TURN_RIGHT
+        return a
 
     def set_pose(self, pose: Pose) -> Observation:
         self.sim.get_agent(0).set_state(self._state(pose)); return self._obs()

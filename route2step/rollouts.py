@@ -189,15 +189,8 @@ def expert_chunk(env, pose: Pose, waypoint: Pose, *, final: bool, k: int = 3) ->
             if final: out.append(STOP)
             break
         out.append(a)
-        env.pose = _advance(env, a)
+        env.pose = env.peek(a)
     return out
-
-def _advance(env, a: int) -> Pose:
-    "The pose after action `a` without rendering or counting a step."
-    from route2step import navgrid as ng
-    p = env.pose
-    if a == MOVE_FORWARD: return Pose(ng.move(env.grid, p.position, p.heading, env.forward_step)[0], p.heading)
-    return Pose(p.position, p.heading + (env.turn if a == TURN_LEFT else -env.turn))
 
 def _retained(seg: dict) -> list[dict]:
     return [r for r in seg['rollouts'] if r['kind'] == 'ordinary' or r['success']]

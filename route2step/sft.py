@@ -83,10 +83,12 @@ def read_samples(path) -> list[dict]:
 
 # %% ../nbs/32_sft.ipynb #44f64937
 class FrameSource:
-    "Frames of samples: rendered from poses in `scenes_dir` (cached), or read from `frame_files`."
-    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int = 60_000):
+    """Frames of samples: rendered from poses in `scenes_dir` (cached), or read from `frame_files`. Rendering uses the
+    embedded renderer, or, given `env_factory`, one simulator built by it and placed at each pose (habitat)."""
+    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int = 60_000, env_factory=None):
         self.scenes_dir, self.size, self.cache_size = Path(scenes_dir), (width, height), cache_size
         self._renderers, self._cache = {}, OrderedDict()
+        self.env_factory, self._env = env_factory, None
 
     def frames(self, sample: dict) -> list[np.ndarray]:
         if sample.get('frame_files'):
@@ -97,16 +99,21 @@ class FrameSource:
     def render(self, scene_id: str, pose: Pose) -> np.ndarray:
         key = (scene_id, tuple(np.round(pose.position, 6)), round(pose.heading, 6))
         if key in self._cache: self._cache.move_to_end(key); return self._cache[key]
-        if scene_id not in self._renderers:
-            from route2step.render import SceneRenderer
-            self._renderers[scene_id] = SceneRenderer(self.scenes_dir / scene_id, *self.size)
-        img = self._renderers[scene_id].render(pose)
+        if self.env_factory is not None:
+            if self._env is None: self._env = self.env_factory()
+            img = self._env.reset(options={'scene': self._env.scene_file(scene_id), 'start': pose})[0].rgb
+        else:
+            if scene_id not in self._renderers:
+                from route2step.render import SceneRenderer
+                self._renderers[scene_id] = SceneRenderer(self.scenes_dir / scene_id, *self.size)
+            img = self._renderers[scene_id].render(pose)
         self._cache[key] = img
         if len(self._cache) > self.cache_size: self._cache.popitem(last=False)
         return img
 
     def close(self):
         for r in self._renderers.values(): r.close()
+        if self._env is not None: self._env.close(); self._env = None
         self._renderers.clear(); self._cache.clear()
 
 # %% ../nbs/32_sft.ipynb #e54e732e
@@ -290,39 +297,40 @@ def stage_settings(cfg: dict, module: str) -> dict:
     mod = dict(s.get(module) or {})
     train = {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__}
     return {'module': module, 'template': s.get('template', 'compact'), 'alignment': s.get('alignment', 'ground-truth'),
-            'size': s.get('size', 'embedded'), 'base_model': s.get('base_model'), 'image_size': s.get('image_size', 56),
+            'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
             'seed': s.get('seed', 0), 'train': train}
+
+def _data_key(root, cfg: dict, alignment: str) -> dict:
+    "What the training data came from: the world's generator, or the train split's and its alignments' contents."
+    from route2step.sources import split_files, espa_alignments_path
+    from route2step.results import sha256_file
+    w = cfg.get('world')
+    if w and alignment == 'ground-truth':
+        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator')}
+    ep, _ = split_files(root, cfg, 'train')
+    k = {'train': sha256_file(ep)[:16]}
+    if alignment == 'espa' and espa_alignments_path(root, cfg, 'train').exists(): k['alignments'] = sha256_file(espa_alignments_path(root, cfg, 'train'))[:16]
+    return k
 
 def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | None = None, ddp_backend: str | None = None,
                 force: bool = False, progress: bool = True) -> dict:
     "Train one module for a profile (see above); returns the summary (also in history.json)."
-    from route2step.data import load_split
     from route2step.models import build_tiny, load_local
     root = Path(root)
     st = stage_settings(cfg, module)
     if max_steps is not None: st['train']['max_steps'] = max_steps
     if ddp_backend: st['train']['ddp_backend'] = ddp_backend
-    w = cfg.get('world') or {}
-    if not w: raise ValueError(f"profile {cfg['profile']}: SFT here needs the embedded world's train split (the paper profile trains with torchrun on R2R-CE, see README)")
-    world = root / w['out']
-    d = world / 'datasets' / 'R2R_embedded' / 'train'
+    from route2step.sources import load_profile_split, split_alignments, profile_frame_source
     out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
     done = out / 'history.json'
     key = json.loads(json.dumps(st))
+    data_key = _data_key(root, cfg, st['alignment'])
     if not force and done.exists() and (out / 'final' / 'config.json').exists():
         h = json.loads(done.read_text())
-        if h.get('stage') == key and h.get('world_generator') == json.loads((world / 'world.json').read_text()).get('generator'): return h
-    sp = load_split(d / 'train.json.gz')
-    if st['alignment'] == 'ground-truth':
-        from route2step.worlds import read_steps
-        al = read_steps(d / 'train_steps.json')
-    elif st['alignment'] == 'espa':
-        from route2step.espa import read_alignments
-        p = root / cfg['run_dir'] / 'espa' / 'train_normalized.jsonl'
-        if not p.exists(): raise FileNotFoundError(f"{p}: no E-SPA alignments of the train split (run `route2step espa --profile {cfg['profile']} --split train`)")
-        al = {k: v.alignment for k, v in read_alignments(p).items()}
-    else: raise ValueError(f"sft.alignment must be 'ground-truth' or 'espa', got {st['alignment']!r}")
+        if h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items()): return h
+    sp = load_profile_split(root, cfg, 'train')
+    al = split_alignments(root, cfg, 'train', st['alignment'])
     template = TEMPLATES[st['template']]
     samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'])
     out.mkdir(parents=True, exist_ok=True)
@@ -330,12 +338,11 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     if main_rank: write_samples(samples, out / 'samples.jsonl')
     if st['base_model']: model, proc = load_local(root / st['base_model'])
     else: model, proc = build_tiny([e.instruction_text for e in sp.episodes], st['size'], seed=st['seed'], image_size=st['image_size'])
-    fs = FrameSource(world / 'scene_datasets', st['frame_width'], st['frame_height'])
+    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
     res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress)
     fs.close()
     h = json.loads(done.read_text()) if done.exists() else {}
     if h and main_rank:
-        h.update({'stage': key, 'world_generator': json.loads((world / 'world.json').read_text()).get('generator'),
-                  'parameters': sum(p.numel() for p in model.parameters())})
+        h.update({'stage': key, **data_key, 'parameters': sum(p.numel() for p in model.parameters())})
         done.write_text(json.dumps(h, indent=1))
     return h

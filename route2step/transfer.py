@@ -60,17 +60,17 @@ def transfer_path(eval_dir, policy: str, with_mia: bool) -> Path:
 
 def evaluate_transfer(root, cfg: dict, policy: str, with_mia: bool, *, workers: int | None = None, progress: bool = True) -> list[dict]:
     "Evaluate one transfer setting (see above) on the profile's evaluation episodes."
-    from route2step.embedded import EmbeddedEnv
     from route2step.evaluate import evaluate
-    from route2step.variants import _paths, variant_settings, _world_split, pick_episodes
+    from route2step.sources import load_profile_split
+    from route2step.variants import _paths, variant_settings, pick_episodes, _env_factory
     if policy not in TRANSFER_POLICIES: raise ValueError(f"unknown transfer policy {policy!r}; known: {', '.join(TRANSFER_POLICIES)}")
     P, V = _paths(root, cfg), variant_settings(cfg)
     s = cfg.get('sft') or {}
-    sp, _ = _world_split(P, V['eval_split'])
+    sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
     make_agent = partial(make_transfer_agent, policy, with_mia, str(P['models']), s.get('template', 'compact'))
     make_agent()                                           # a missing checkpoint fails here, before any worker starts
-    make_env = partial(EmbeddedEnv, str(P['world'] / 'scene_datasets'), width=s.get('frame_width', 64), height=s.get('frame_height', 48))
+    make_env = _env_factory(P)
     return evaluate(make_env, make_agent, eps, transfer_path(P['eval'], policy, with_mia), shard=(0, 1), workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=f"transfer {policy} {'+MIA' if with_mia else 'base'}")
 

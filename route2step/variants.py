@@ -91,11 +91,11 @@ def variant_settings(cfg: dict) -> dict:
             'names': names}
 
 def _paths(root: Path, cfg: dict) -> dict:
-    if not cfg.get('world'):
-        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'world:' section; rollouts, variants and "
-                         "their evaluation run on the embedded world (the habitat-backed R2R-CE chain of the paper profile is not wired yet)")
+    "Where a profile's stages read and write (its world, when it has one, under 'world')."
     run = Path(root) / cfg['run_dir']
-    return {'run': run, 'world': Path(root) / cfg['world']['out'], 'rollouts': run / 'rollouts', 'models': run / 'models', 'eval': run / 'eval'}
+    P = {'root': Path(root), 'cfg': cfg, 'run': run, 'rollouts': run / 'rollouts', 'models': run / 'models', 'eval': run / 'eval'}
+    if cfg.get('world'): P['world'] = Path(root) / cfg['world']['out']
+    return P
 
 def pick_episodes(episodes: Sequence, n: int | None) -> list:
     "`n` episodes spread evenly over the list (all when n is None or larger)."
@@ -104,10 +104,15 @@ def pick_episodes(episodes: Sequence, n: int | None) -> list:
     return [eps[(i * len(eps)) // n] for i in range(n)]
 
 def _world_split(P: dict, split: str):
-    from route2step.data import load_split
-    from route2step.worlds import read_steps
-    d = P['world'] / 'datasets' / 'R2R_embedded' / split
-    return load_split(d / f'{split}.json.gz'), read_steps(d / f'{split}_steps.json')
+    "The split and its alignments for the profile of `P` (see `sources`: the world's true steps, or E-SPA's)."
+    from route2step.sources import load_profile_split, split_alignments
+    return load_profile_split(P['root'], P['cfg'], split), split_alignments(P['root'], P['cfg'], split)
+
+def _env_factory(P: dict):
+    "The profile's simulator at the models' frame size."
+    from route2step.sources import env_factory
+    s = P['cfg'].get('sft') or {}
+    return env_factory(P['root'], P['cfg'], width=s.get('frame_width', 64), height=s.get('frame_height', 48))
 
 def _set_threads():
     try:
@@ -137,7 +142,6 @@ def make_variant_agent(variant: str, models_dir, template: str = 'compact'):
 
 def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | None = None) -> dict:
     "Rollout collection on the train split with the expert-path MAG, then D_S / D_A / DAgger and the account."
-    from route2step.embedded import EmbeddedEnv
     from route2step.evaluate import evaluate
     from route2step.rollouts import RolloutConfig, collect_episode, supervision_samples, supervision_account, write_supervision
     P, V = _paths(root, cfg), variant_settings(cfg)
@@ -151,7 +155,7 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
     sp, al = _world_split(P, 'train')
     eps = pick_episodes([e for e in sp.episodes if e.episode_id in al], V['rollout_episodes'])
-    make_env = partial(EmbeddedEnv, str(P['world'] / 'scene_datasets'), width=s.get('frame_width', 64), height=s.get('frame_height', 48))
+    make_env = _env_factory(P)
     rc = RolloutConfig(**V['rollouts'])
     run = partial(collect_episode, trajectories={e.episode_id: sp.trajectories[e.episode_id] for e in eps},
                   alignments={e.episode_id: al[e.episode_id] for e in eps}, config=rc)
@@ -168,7 +172,8 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
 
 def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force: bool = False) -> dict:
     "Fine-tune correction checkpoint `name` (see `CHECKPOINTS`); cached by its settings and sample counts."
-    from route2step.sft import read_samples, train_sft, TrainConfig, FrameSource, stage_settings
+    from route2step.sft import read_samples, train_sft, TrainConfig, stage_settings
+    from route2step.sources import profile_frame_source
     from route2step.models import load_local
     from route2step.interface import TEMPLATES
     P, V = _paths(root, cfg), variant_settings(cfg)
@@ -187,7 +192,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
         return json.loads(h.read_text())
     samples = finetune_samples(new, expert, seed=st['seed'], replay=V['replay'])
     model, proc = load_local(base_dir / 'final')
-    fs = FrameSource(P['world'] / 'scene_datasets', st['frame_width'], st['frame_height'])
+    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
     res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **V['finetune']), template=TEMPLATES[st['template']], progress=progress)
     fs.close()
     hist = json.loads(h.read_text()) if h.exists() else {}
@@ -197,17 +202,17 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
 
 def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True) -> list[dict]:
     "Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl."
-    from route2step.embedded import EmbeddedEnv
     from route2step.evaluate import evaluate
+    from route2step.sources import load_profile_split
     P, V = _paths(root, cfg), variant_settings(cfg)
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}")
     s = cfg.get('sft') or {}
-    sp, _ = _world_split(P, V['eval_split'])
+    sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
     make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
-    make_env = partial(EmbeddedEnv, str(P['world'] / 'scene_datasets'), width=s.get('frame_width', 64), height=s.get('frame_height', 48))
+    make_env = _env_factory(P)
     return evaluate(make_env, make_agent, eps, P['eval'] / f'{name}.jsonl', shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
 

@@ -101,9 +101,9 @@ def test_evaluate_and_sweep_bad_input_names_it():
     assert r.returncode == 2 and 'no_such_notebook' in r.stderr
 
 
-def test_rollouts_on_a_profile_without_a_world_says_so():
+def test_rollouts_of_the_paper_profile_without_its_checkpoints_say_what_to_run():
     r = run('rollouts', '--profile', 'paper')
-    assert r.returncode == 2 and "paper.yaml: the profile has no 'world:' section" in r.stderr
+    assert r.returncode == 2 and "runs/paper/models/mag/final: no expert-path MAG (run `route2step train --module mag`)" in r.stderr
 
 
 def test_variants_and_reproduce_bad_input_names_it(tmp_path):
