@@ -272,13 +272,14 @@ def cmd_evaluate(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #6f698094
-# The profile sections a paper notebook reads; a profile without them (the paper profile has no embedded world) skips
-# the notebook with a message rather than failing in it.
+# The profile sections a paper notebook reads; a profile without them skips the notebook with a message rather than
+# failing in it. The notebooks that read only evaluation records (main results, transfer) run on a real-data profile
+# too; those that replay episodes or read true steps need an embedded world.
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
                      'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['world', 'sft', 'variants'],
-                     'main_results': ['world', 'variants'], 'semantic_progress_robustness': ['world', 'variants'],
+                     'main_results': ['variants'], 'semantic_progress_robustness': ['world', 'variants'],
                      'paired_recovery_routing': ['world', 'variants'], 'execution_trace': ['world', 'variants'],
-                     'cross_policy_transfer': ['world', 'variants']}
+                     'cross_policy_transfer': ['variants']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."

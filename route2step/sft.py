@@ -85,7 +85,10 @@ def read_samples(path) -> list[dict]:
 class FrameSource:
     """Frames of samples: rendered from poses in `scenes_dir` (cached), or read from `frame_files`. Rendering uses the
     embedded renderer, or, given `env_factory`, one simulator built by it and placed at each pose (habitat)."""
-    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int = 60_000, env_factory=None):
+    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int | None = None, env_factory=None,
+                 cache_mib: int = 1024):
+        # at most 60,000 frames, and at most `cache_mib` of them (640x480 frames: 1,165 per GiB)
+        if cache_size is None: cache_size = max(1, min(60_000, cache_mib * 2**20 // (width * height * 3)))
         self.scenes_dir, self.size, self.cache_size = Path(scenes_dir), (width, height), cache_size
         self._renderers, self._cache = {}, OrderedDict()
         self.env_factory, self._env = env_factory, None

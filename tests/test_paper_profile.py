@@ -68,7 +68,7 @@ def test_a_profile_missing_pieces_names_them_all_before_starting(paper_like):
 
 def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
     d, p = paper_like
-    r = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', '--lanes', '1')
+    r = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', 'main_results', 'cross_policy_transfer', '--lanes', '1')
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     run_dir = d / 'run'
     al = [json.loads(l) for l in (run_dir / 'espa' / 'train_normalized.jsonl').read_text().splitlines() if l.strip()]
@@ -85,6 +85,10 @@ def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
         assert len(recs) == 2 and all(0 < len(x['actions']) <= 15 for x in recs), v
     assert (run_dir / 'eval' / 'transfer_unified_mia.jsonl').exists()
     assert (d / 'results' / 'tables' / 'training_configuration.csv').exists()
+    import pandas as pd
+    main = pd.read_csv(d / 'results' / 'tables' / 'main_results.csv')      # the evaluation records, tabulated
+    assert len(main) == 3 and set(main['SR']) <= set(range(0, 101))
+    assert len(pd.read_csv(d / 'results' / 'tables' / 'cross_policy_transfer.csv')) >= 4
     # a second run finds every stage done
-    r2 = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', '--lanes', '1')
+    r2 = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', 'main_results', 'cross_policy_transfer', '--lanes', '1')
     assert r2.returncode == 0 and 'cached' in r2.stdout
