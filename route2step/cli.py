@@ -273,12 +273,13 @@ def cmd_evaluate(args) -> int:
 
 # %% ../nbs/90_cli.ipynb #6f698094
 # The profile sections a paper notebook reads; a profile without them skips the notebook with a message rather than
-# failing in it. The notebooks that read only evaluation records (main results, transfer) run on a real-data profile
-# too; those that replay episodes or read true steps need an embedded world.
+# failing in it. The notebooks over evaluation records (main results, the ablation tables, paired routing, the
+# execution trace, transfer) run on a real-data profile too; those that build off-path queries or score against true
+# steps (the probe, module training, E-SPA and mapping quality) need an embedded world.
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
-                     'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['world', 'sft', 'variants'],
+                     'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['sft', 'variants'],
                      'main_results': ['variants'], 'semantic_progress_robustness': ['world', 'variants'],
-                     'paired_recovery_routing': ['world', 'variants'], 'execution_trace': ['world', 'variants'],
+                     'paired_recovery_routing': ['variants'], 'execution_trace': ['variants'],
                      'cross_policy_transfer': ['variants']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
@@ -478,10 +479,12 @@ def cmd_reproduce(args) -> int:
                   "\n(see data_manifests/ and `route2step data check`; the README's paper-profile section lists the set-up)", file=sys.stderr)
             return 2
         from route2step.sources import alignment_source
-        if modules and alignment_source(cfg) == 'espa':
-            rc = timed('espa train', cmd_espa, SimpleNamespace(profile=args.profile, split='train', episodes=None, gt=None, steps='normalized',
-                                                                no_encoder=False, out=None, limit=None, quiet=True))
-            if rc: return rc
+        if alignment_source(cfg) == 'espa':              # train: the SFT targets; the evaluation split: the execution trace's reference
+            from route2step.variants import variant_settings
+            for split in dict.fromkeys((['train'] if modules else []) + ([variant_settings(cfg)['eval_split']] if cfg.get('variants') else [])):
+                rc = timed(f'espa {split}', cmd_espa, SimpleNamespace(profile=args.profile, split=split, episodes=None, gt=None, steps='normalized',
+                                                                       no_encoder=False, out=None, limit=None, quiet=True))
+                if rc: return rc
     if stages and (has_world or modules):
         if lanes > 1:
             jobs = {}

@@ -18,6 +18,8 @@ REPO = Path(__file__).resolve().parent.parent
 EXE = str(Path(sys.executable).with_name('route2step'))
 STUB = REPO / 'tests' / 'habitat_stub'
 NAME = 'paper_like_test'
+# the paper notebooks that run on real data (the others need an embedded world and are skipped for such a profile)
+NOTEBOOKS = ['training_configuration', 'main_results', 'level_separation', 'paired_recovery_routing', 'execution_trace', 'cross_policy_transfer']
 
 
 def run(*args, stub=True):
@@ -43,7 +45,7 @@ def paper_like(tmp_path_factory):
     cfg = {'profile': NAME, 'results_dir': str(d / 'results'), 'run_dir': str(d / 'run'), 'data_root': str(data),
            'dataset_roots': [str(data / 'datasets')], 'simulator': 'habitat', 'sensor': {'width': 64, 'height': 48, 'hfov_deg': 79},
            'max_episode_steps': 500, 'espa': {'encoder': {'kind': 'none'}}, 'sft': sft,
-           'variants': {**smoke['variants'], 'names': ['expert_path', 'level_separated', 'unified'], 'eval_episodes': 2, 'max_steps': 15}}
+           'variants': {**smoke['variants'], 'names': ['expert_path', 'level_separated', 'fixed_normal', 'unified'], 'eval_episodes': 2, 'max_steps': 15}}
     p = d / f'{NAME}.yaml'
     p.write_text(yaml.safe_dump(cfg))
     yield d, p
@@ -68,7 +70,7 @@ def test_a_profile_missing_pieces_names_them_all_before_starting(paper_like):
 
 def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
     d, p = paper_like
-    r = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', 'main_results', 'cross_policy_transfer', '--lanes', '1')
+    r = run('reproduce', '--profile', str(p), '--notebook', *NOTEBOOKS, '--lanes', '1')
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
     run_dir = d / 'run'
     al = [json.loads(l) for l in (run_dir / 'espa' / 'train_normalized.jsonl').read_text().splitlines() if l.strip()]
@@ -80,7 +82,8 @@ def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
     assert 'train' in h and 'alignments' in h and 'world_generator' not in h   # keyed by the R2R-CE files, not a world
     acc = json.loads((run_dir / 'rollouts' / 'supervision_account.json').read_text())
     assert acc['episodes'] == 2 and acc['segments'] > 0
-    for v in ('expert_path', 'level_separated', 'unified'):
+    assert (run_dir / 'espa' / 'val_unseen_normalized.jsonl').exists()         # the execution trace's reference steps
+    for v in ('expert_path', 'level_separated', 'fixed_normal', 'unified'):
         recs = [json.loads(l) for l in (run_dir / 'eval' / f'{v}.jsonl').read_text().splitlines() if l.strip()]
         assert len(recs) == 2 and all(0 < len(x['actions']) <= 15 for x in recs), v
     assert (run_dir / 'eval' / 'transfer_unified_mia.jsonl').exists()
@@ -89,6 +92,10 @@ def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
     main = pd.read_csv(d / 'results' / 'tables' / 'main_results.csv')      # the evaluation records, tabulated
     assert len(main) == 3 and set(main['SR']) <= set(range(0, 101))
     assert len(pd.read_csv(d / 'results' / 'tables' / 'cross_policy_transfer.csv')) >= 4
+    alloc = pd.read_csv(d / 'results' / 'tables' / 'correction_allocation.csv')
+    assert set(alloc['variant']) == {'expert_path', 'level_separated'}
+    for f in ('level_separation', 'corrective_rollout', 'recovery_routing_cases', 'execution_trace'):
+        assert (d / 'results' / 'figures' / f'{f}.png').exists(), f
     # a second run finds every stage done
-    r2 = run('reproduce', '--profile', str(p), '--notebook', 'training_configuration', 'main_results', 'cross_policy_transfer', '--lanes', '1')
+    r2 = run('reproduce', '--profile', str(p), '--notebook', *NOTEBOOKS, '--lanes', '1')
     assert r2.returncode == 0 and 'cached' in r2.stdout
