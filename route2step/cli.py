@@ -18,13 +18,13 @@ import pandas as pd
 from . import __version__
 
 # %% auto #0
-__all__ = ['NOTEBOOK_REQUIRES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings', 'cmd_world', 'cmd_encoder_train',
-           'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train', 'cmd_rollouts', 'cmd_variants',
-           'cmd_evaluate', 'paper_notebooks', 'profile_parameter', 'reproduce_lanes', 'recorded_seconds',
-           'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory',
-           'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds',
-           'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points',
-           'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+__all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings',
+           'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train',
+           'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter', 'reproduce_lanes',
+           'recorded_seconds', 'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs',
+           'TreeMemory', 'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp',
+           'stamp_holds', 'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid',
+           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -194,18 +194,15 @@ def cmd_espa(args) -> int:
 
 # %% ../nbs/90_cli.ipynb #8b6a6616
 def cmd_perturb(args) -> int:
-    from route2step.data import load_split
-    from route2step.embedded import EmbeddedEnv
     from route2step.perturb import build_query_set
-    from route2step.worlds import read_steps
+    from route2step.sources import load_profile_split, probe_truth, env_factory
     root, cfg = _repo_and_profile(args)
-    w = world_settings(cfg)
-    if w is None: print(f"profile {cfg['profile']} has no embedded world: off-path queries of real data need habitat-sim (see README)"); return 0
-    d = _abs(root, w['out']) / 'datasets' / 'R2R_embedded' / args.split
-    sp, truth = load_split(d / f"{args.split}.json.gz"), read_steps(d / f"{args.split}_steps.json")
+    sp = load_profile_split(root, cfg, args.split)
+    truth = probe_truth(root, cfg, args.split)            # the world's true steps, or FG-R2R's mapped onto R2R-CE
     out = Path(args.out) if args.out else root / cfg['run_dir'] / 'probe' / f"{args.split}_offpath.jsonl"
-    env = EmbeddedEnv(_abs(root, w['out']) / 'scene_datasets', render=False)
-    eps = sp.episodes[:args.limit] if args.limit else sp.episodes
+    env = env_factory(root, cfg, render=False)()
+    eps = [e for e in sp.episodes if e.episode_id in truth]
+    eps = eps[:args.limit] if args.limit else eps
     stats = build_query_set(env, eps, sp.trajectories, truth, out, seed=args.seed, progress=not args.quiet)
     env.close()
     acc = ', '.join(f"{k} {v['accepted']}/{v['attempted']}" for k, v in stats.items())
@@ -274,13 +271,16 @@ def cmd_evaluate(args) -> int:
 # %% ../nbs/90_cli.ipynb #6f698094
 # The profile sections a paper notebook reads; a profile without them skips the notebook with a message rather than
 # failing in it. The notebooks over evaluation records (main results, the ablation tables, paired routing, the
-# execution trace, transfer) run on a real-data profile too; those that build off-path queries or score against true
-# steps (the probe, module training, E-SPA and mapping quality) need an embedded world.
+# execution trace, transfer) and the MIA probe (its truth on real data: FG-R2R mapped) run on a real-data profile too;
+# those that score against true steps (module training, E-SPA and mapping quality) need an embedded world. A notebook
+# also waits for the stage files it reads (`NOTEBOOK_NEEDS_FILES`, under the run folder).
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
                      'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['sft', 'variants'],
-                     'main_results': ['variants'], 'semantic_progress_robustness': ['world', 'variants'],
+                     'main_results': ['variants'], 'semantic_progress_robustness': ['variants'],
                      'paired_recovery_routing': ['variants'], 'execution_trace': ['variants'],
                      'cross_policy_transfer': ['variants']}
+
+NOTEBOOK_NEEDS_FILES = {'semantic_progress_robustness': ['probe/val_unseen_offpath.jsonl']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
@@ -485,6 +485,13 @@ def cmd_reproduce(args) -> int:
                 rc = timed(f'espa {split}', cmd_espa, SimpleNamespace(profile=args.profile, split=split, episodes=None, gt=None, steps='normalized',
                                                                        no_encoder=False, out=None, limit=None, quiet=True))
                 if rc: return rc
+        if cfg.get('variants'):                           # the MIA probe's off-path queries, scored against FG-R2R's steps
+            from route2step.sources import fgr2r_file
+            try: fgr2r_file(root, cfg, 'val_unseen')
+            except FileNotFoundError as e: print(f"perturb: skipped, and with it the MIA probe notebook ({e})", flush=True)
+            else:
+                rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
+                if rc: return rc
     if stages and (has_world or modules):
         if lanes > 1:
             jobs = {}
@@ -527,6 +534,11 @@ def cmd_reproduce(args) -> int:
         missing = [k for k in NOTEBOOK_REQUIRES.get(nb.stem, []) if not cfg.get(k)]
         if missing:
             print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (profile {cfg['profile']} has no {', '.join(missing)} section)", flush=True)
+            continue
+        absent = [f for f in NOTEBOOK_NEEDS_FILES.get(nb.stem, []) if not (root / cfg['run_dir'] / f).exists()]
+        if absent:
+            print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (no {', '.join(_shown(root / cfg['run_dir'] / f, root) for f in absent)}; "
+                  "its stage has not run)", flush=True)
             continue
         extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})          # a profile may size a notebook's own parameters
         params = {'profile': profile_parameter(cfg, root), 'repo_root': str(root), **extra}

@@ -11,7 +11,8 @@ from typing import Callable
 
 # %% auto #0
 __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'SIMULATORS', 'simulator', 'scenes_dir', 'split_files', 'load_profile_split',
-           'alignment_source', 'espa_alignments_path', 'split_alignments', 'env_factory', 'profile_frame_source']
+           'alignment_source', 'espa_alignments_path', 'split_alignments', 'fgr2r_file', 'probe_truth_counts',
+           'probe_truth', 'env_factory', 'profile_frame_source']
 
 # %% ../nbs/17_sources.ipynb #b4c42575
 R2R_CE_EPISODES, R2R_CE_GT = 'R2R_VLNCE_v1-3', 'R2R_VLNCE_v1-3_preprocessed'
@@ -87,6 +88,35 @@ def split_alignments(root, cfg: dict, split: str, source: str | None = None) -> 
     return {k: v.alignment for k, v in read_alignments(p).items()}
 
 # %% ../nbs/17_sources.ipynb #bd75cb53
+def fgr2r_file(root, cfg: dict, split: str) -> Path:
+    "The FG-R2R annotations of `split` under the profile's dataset roots."
+    looked = []
+    for r in cfg.get('dataset_roots') or []:
+        for sub in ('FGR2R', 'fgr2r'):
+            p = _abs(root, r) / sub / f'FGR2R_{split}.json'
+            looked.append(str(p))
+            if p.exists(): return p
+    raise FileNotFoundError(f"{_where(cfg)}: no FG-R2R annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+                            + " (see data_manifests/fgr2r.yaml)")
+
+def probe_truth_counts(root, cfg: dict, split: str) -> tuple[dict, dict]:
+    "Episode id → `Alignment` the probe scores against (see above), and the counts of the join and the mapping."
+    if cfg.get('world'):
+        from route2step.worlds import read_steps
+        ep, _ = split_files(root, cfg, split)
+        al = read_steps(ep.with_name(f'{split}_steps.json'))
+        return al, {'source': 'true steps', 'episodes': len(al)}
+    from route2step.data import read_fgr2r, join_annotations
+    from route2step.mapping import map_and_refine
+    sp = load_profile_split(root, cfg, split)
+    joined = join_annotations(sp.episodes, read_fgr2r(fgr2r_file(root, cfg, split)))
+    rep, _ = map_and_refine(joined.joined, {e.episode_id: e for e in sp.episodes}, sp.trajectories)
+    return rep.alignments, {'source': 'FG-R2R mapped', **joined.counts(), **rep.counts()}
+
+def probe_truth(root, cfg: dict, split: str) -> dict:
+    return probe_truth_counts(root, cfg, split)[0]
+
+# %% ../nbs/17_sources.ipynb #99f5d180
 def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True) -> Callable:
     "A callable that builds the profile's `Env` at `width`×`height` (default: the profile's sensor size)."
     from route2step.sim import make_env

@@ -19,7 +19,8 @@ EXE = str(Path(sys.executable).with_name('route2step'))
 STUB = REPO / 'tests' / 'habitat_stub'
 NAME = 'paper_like_test'
 # the paper notebooks that run on real data (the others need an embedded world and are skipped for such a profile)
-NOTEBOOKS = ['training_configuration', 'main_results', 'level_separation', 'paired_recovery_routing', 'execution_trace', 'cross_policy_transfer']
+NOTEBOOKS = ['training_configuration', 'main_results', 'level_separation', 'paired_recovery_routing', 'execution_trace',
+             'semantic_progress_robustness', 'cross_policy_transfer']
 
 
 def run(*args, stub=True):
@@ -40,12 +41,15 @@ def paper_like(tmp_path_factory):
             (data / 'datasets' / sub / split).mkdir(parents=True)
             shutil.copy(world / 'datasets' / 'R2R_embedded' / split / name, data / 'datasets' / sub / split / name)
     shutil.copytree(world / 'scene_datasets', data / 'scene_datasets')
+    (data / 'datasets' / 'FGR2R').mkdir()                        # the probe's human steps, in FG-R2R's format
+    shutil.copy(world / 'datasets' / 'FGR2R_embedded' / 'FGR2R_val_unseen.json', data / 'datasets' / 'FGR2R' / 'FGR2R_val_unseen.json')
     smoke = yaml.safe_load((REPO / 'configs' / 'smoke.yaml').read_text())
     sft = {**smoke['sft'], 'alignment': 'espa'}
     cfg = {'profile': NAME, 'results_dir': str(d / 'results'), 'run_dir': str(d / 'run'), 'data_root': str(data),
            'dataset_roots': [str(data / 'datasets')], 'simulator': 'habitat', 'sensor': {'width': 64, 'height': 48, 'hfov_deg': 79},
            'max_episode_steps': 500, 'espa': {'encoder': {'kind': 'none'}}, 'sft': sft,
-           'variants': {**smoke['variants'], 'names': ['expert_path', 'level_separated', 'fixed_normal', 'unified'], 'eval_episodes': 2, 'max_steps': 15}}
+           'variants': {**smoke['variants'], 'names': ['expert_path', 'level_separated', 'fixed_normal', 'unified'], 'eval_episodes': 2, 'max_steps': 15},
+           'notebooks': smoke['notebooks']}
     p = d / f'{NAME}.yaml'
     p.write_text(yaml.safe_dump(cfg))
     yield d, p
@@ -92,6 +96,9 @@ def test_the_paper_chain_runs_on_r2r_ce_layout_through_habitat(paper_like):
     main = pd.read_csv(d / 'results' / 'tables' / 'main_results.csv')      # the evaluation records, tabulated
     assert len(main) == 3 and set(main['SR']) <= set(range(0, 101))
     assert len(pd.read_csv(d / 'results' / 'tables' / 'cross_policy_transfer.csv')) >= 4
+    assert (run_dir / 'probe' / 'val_unseen_offpath.jsonl').stat().st_size > 0     # off-path queries in the habitat env
+    mia = pd.read_csv(d / 'results' / 'tables' / 'semantic_progress_robustness.csv')
+    assert len(mia) == 3 and (mia['deviated queries'] > 0).all() and (mia['on-path queries'] > 0).all()
     alloc = pd.read_csv(d / 'results' / 'tables' / 'correction_allocation.csv')
     assert set(alloc['variant']) == {'expert_path', 'level_separated'}
     for f in ('level_separation', 'corrective_rollout', 'recovery_routing_cases', 'execution_trace'):
