@@ -109,9 +109,12 @@ def probe_truth_counts(root, cfg: dict, split: str) -> tuple[dict, dict]:
     from route2step.data import read_fgr2r, join_annotations
     from route2step.mapping import map_and_refine
     sp = load_profile_split(root, cfg, split)
-    joined = join_annotations(sp.episodes, read_fgr2r(fgr2r_file(root, cfg, split)))
+    f = fgr2r_file(root, cfg, split)
+    joined = join_annotations(sp.episodes, read_fgr2r(f))
     rep, _ = map_and_refine(joined.joined, {e.episode_id: e for e in sp.episodes}, sp.trajectories)
-    return rep.alignments, {'source': 'FG-R2R mapped', **joined.counts(), **rep.counts()}
+    counts = {'source': 'FG-R2R mapped', **joined.counts(), **rep.counts()}
+    if not rep.alignments: raise ValueError(f"{f}: none of its annotations maps onto an episode of the {split!r} split ({counts})")
+    return rep.alignments, counts
 
 def probe_truth(root, cfg: dict, split: str) -> dict:
     return probe_truth_counts(root, cfg, split)[0]
