@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import base64
+import contextlib
 import io
 import json
 import os
@@ -23,8 +24,8 @@ from .navgrid import require
 
 # %% auto #0
 __all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_SIZES', 'train_tokenizer', 'build_processor', 'tiny_qwen_config',
-           'build_tiny', 'load_local', 'save_checkpoint', 'check_frames', 'LocalBackend', 'ServerBackend', 'MIAOutput',
-           'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
+           'build_tiny', 'load_local', 'save_checkpoint', 'no_hf_progress_bars', 'check_frames', 'LocalBackend',
+           'ServerBackend', 'MIAOutput', 'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
 
 # %% ../nbs/31_models.ipynb #3a885a70
 QWEN_SPECIAL = ['<|endoftext|>', '<|im_start|>', '<|im_end|>', '<|vision_start|>', '<|vision_end|>', '<|image_pad|>', '<|video_pad|>']
@@ -114,14 +115,25 @@ def load_local(path: str | Path, device: str | None = None, dtype: str | None = 
     if mt != 'qwen2_5_vl': raise ValueError(f"{p}: holds a {mt!r} model, not Qwen2.5-VL (model_type 'qwen2_5_vl')")
     device = device or ('cuda' if torch.cuda.is_available() else 'cpu')
     dt = {'bf16': torch.bfloat16, 'fp32': torch.float32, None: torch.bfloat16 if device.startswith('cuda') else torch.float32}[dtype]
-    model = Qwen2_5_VLForConditionalGeneration.from_pretrained(p, local_files_only=True, dtype=dt).to(device).eval()
-    proc = AutoProcessor.from_pretrained(p, local_files_only=True)
+    with no_hf_progress_bars():
+        model = Qwen2_5_VLForConditionalGeneration.from_pretrained(p, local_files_only=True, dtype=dt).to(device).eval()
+        proc = AutoProcessor.from_pretrained(p, local_files_only=True)
     return model, proc
 
 def save_checkpoint(model, processor, path: str | Path) -> Path:
     p = Path(path); p.mkdir(parents=True, exist_ok=True)
-    model.save_pretrained(p); processor.save_pretrained(p)
+    with no_hf_progress_bars(): model.save_pretrained(p); processor.save_pretrained(p)
     return p
+
+@contextlib.contextmanager
+def no_hf_progress_bars():
+    "transformers' own progress bars (\"Loading weights\", \"Writing model shards\") off inside, the setting put back after."
+    from transformers.utils import logging as hf_logging
+    bars = hf_logging.is_progress_bar_enabled()
+    hf_logging.disable_progress_bar()
+    try: yield
+    finally:
+        if bars: hf_logging.enable_progress_bar()
 
 # %% ../nbs/31_models.ipynb #c76d10f7
 def check_frames(frames) -> list[np.ndarray]:
