@@ -28,14 +28,15 @@ espa:
   encoder:
     kind: tiny_clip
     out: runs/embedded/encoder
-    epochs: 5
+    epochs: 4
     stride: 2
     frame_width: 64
     frame_height: 48
 # MIA / MAG supervised fine-tuning (route2step train): tiny Qwen2.5-VL models trained from scratch on the world's
 # train split with its step annotations (the analogue of the paper's Landmark-RxR supervision), compact prompts,
-# 56x56 frames. The appendix's optimiser settings; a from-scratch learning rate. Step counts where the training loss
-# has levelled off on this world (MAG by ~250 steps, MIA near 500: runs/embedded/models/*/history.json).
+# 56x56 frames. The appendix's optimiser settings; a from-scratch learning rate. Step counts sized for the hour: MAG's
+# loss has levelled off by 200 steps; MIA's still falls slowly after 400 (0.36 at step 410 against 0.31 at 600 in a
+# 600-step run), the price of fitting the hour on a slow day.
 sft:
   stages: [mia, mag, unified]
   template: compact
@@ -45,39 +46,39 @@ sft:
   frame_width: 64
   frame_height: 48
   seed: 0
-  mia: {max_steps: 500, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 250, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 250, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  eval: {stride: 4, max_episodes: 40}
+  mia: {max_steps: 400, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 200, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 200, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on 24 evenly spread val_unseen episodes with a 120-step limit
+# from the expert-path ones (D_E replay 1:1); evaluation on 16 evenly spread val_unseen episodes with a 120-step limit
 # (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
 variants:
-  rollout_episodes: 48
+  rollout_episodes: 40
   rollouts: {n_rollouts: 3, temperature: 0.5, horizon_factor: 2.0, horizon_pad: 6}
   replay: 1.0
-  finetune: {max_steps: 64, batch_size: 32, learning_rate: 0.0005, save_steps: 32, logging_steps: 10}
+  finetune: {max_steps: 48, batch_size: 32, learning_rate: 0.0005, save_steps: 24, logging_steps: 10}
   eval_split: val_unseen
-  eval_episodes: 24
+  eval_episodes: 16
   max_steps: 120
   workers: 2
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
 # size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
 # protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on
-# one task with 4 trials per method (frozen unified, + MIA, Route2Step). The whole profile is sized so that a fresh
+# one task with 3 trials per method (frozen unified, + MIA, Route2Step). The whole profile is sized so that a fresh
 # `make reproduce` fits inside the hour on 2 CPU cores on a slow day too (results/bench/reproduce.json).
 deploy:
   split: val_unseen
-  tasks: 4
+  tasks: 3
   trials: 3
   heading_jitter_deg: 10
   method: level_separated
-  controlled: {task: 0, trials: 4, methods: [unified, unified+MIA, level_separated]}
+  controlled: {task: 0, trials: 3, methods: [unified, unified+MIA, level_separated]}
 # Paper-notebook parameters sized for this profile (route2step reproduce passes them to papermill): MIA direct on
-# every 4th on-path frame of 30 val_unseen episodes and every 20th pose of each off-path query.
+# every 4th on-path frame of 24 val_unseen episodes and every 20th pose of each off-path query.
 notebooks:
-  semantic_progress_robustness: {max_episodes: 30, stride: 4, deviated_stride: 20}
+  semantic_progress_robustness: {max_episodes: 24, stride: 4, deviated_stride: 20}
 # How `route2step reproduce` uses the machine: independent stages and notebooks run side by side in 2 processes with one CPU
 # thread each (the small models run at batch size one, which leaves a second core mostly idle).
 reproduce:
