@@ -20,11 +20,12 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings',
            'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train',
-           'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter', 'reproduce_lanes',
-           'recorded_seconds', 'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs',
-           'TreeMemory', 'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp',
-           'stamp_holds', 'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid',
-           'grid_points', 'point_id', 'notebook_parameters', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+           'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter',
+           'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes', 'recorded_seconds', 'longest_first',
+           'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory', 'real_data_preflight',
+           'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'record_reproduce',
+           'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id',
+           'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -297,6 +298,31 @@ def profile_parameter(cfg: dict, root: Path) -> str:
     p = Path(cfg['_path']).resolve()
     return cfg['profile'] if p == (config_dir(root) / f"{cfg['profile']}.yaml").resolve() else str(p)
 
+def notebook_parameters(nb: Path) -> list[str]:
+    "Names assigned in the notebook's `parameters` cell."
+    import ast
+    cells = json.loads(Path(nb).read_text())['cells']
+    tagged = [c for c in cells if 'parameters' in c.get('metadata', {}).get('tags', [])]
+    if not tagged: raise ValueError(f"{nb}: no cell tagged 'parameters'")
+    tree = ast.parse(''.join(tagged[0]['source']))
+    return [t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)]
+
+def check_notebook_settings(root: Path, cfg: dict) -> None:
+    """The profile's `notebooks:` section ({notebook: {parameter: value}}) names paper notebooks and parameters of their
+    `parameters` cell, else a ValueError naming the profile file and the field. papermill would inject an unknown name
+    without a word and the notebook would run at its default size; `profile` and `repo_root` are set by reproduce."""
+    sec, where = cfg.get('notebooks') or {}, cfg.get('_path', 'profile')
+    if not isinstance(sec, dict): raise ValueError(f"{where}: notebooks must map notebook names to their parameters, got {sec!r}")
+    known = {nb.stem: nb for nb in paper_notebooks(root)}
+    for name, params in sec.items():
+        if name not in known: raise ValueError(f"{where}: notebooks.{name}: no paper notebook nbs/paper/{name}.ipynb (there are: {', '.join(known)})")
+        if not isinstance(params, dict): raise ValueError(f"{where}: notebooks.{name} must map parameter names to values, got {params!r}")
+        allowed = [k for k in notebook_parameters(known[name]) if k not in ('profile', 'repo_root')]
+        for k in params:
+            if k not in allowed:
+                raise ValueError(f"{where}: notebooks.{name}.{k}: not a parameter of nbs/paper/{name}.ipynb that a profile may set"
+                                 f" ({', '.join(allowed) or 'it has none'}; profile and repo_root are set by reproduce)")
+
 def reproduce_lanes(cfg: dict, requested: int | None = None) -> int:
     """How many stages or notebooks run side by side: `--lanes`, else the profile's `reproduce: {lanes: N}`, else 1;
     never more than the machine's cores."""
@@ -437,6 +463,7 @@ def cmd_reproduce(args) -> int:
     root = find_repo_root()
     if root is None: raise ValueError("reproduce must run inside the route2step repository (no settings.ini + nbs/ found)")
     cfg = load_profile(args.profile, root)
+    check_notebook_settings(root, cfg)                    # a misspelt notebook parameter fails now, not after the stages
     try: import papermill  # noqa: F401  (the notebooks run under `python -m papermill`)
     except ImportError: raise SystemExit("route2step reproduce needs papermill: pip install 'route2step[dev]'") from None
     lanes = reproduce_lanes(cfg, getattr(args, 'lanes', None))
@@ -762,15 +789,6 @@ def grid_points(grid: dict[str, list]) -> list[dict]:
 
 def point_id(point: dict) -> str:
     return '__'.join(f"{k}={v}" for k, v in point.items()).replace('/', '_').replace(' ', '')
-
-def notebook_parameters(nb: Path) -> list[str]:
-    "Names assigned in the notebook's `parameters` cell."
-    import ast
-    cells = json.loads(Path(nb).read_text())['cells']
-    tagged = [c for c in cells if 'parameters' in c.get('metadata', {}).get('tags', [])]
-    if not tagged: raise ValueError(f"{nb}: no cell tagged 'parameters'")
-    tree = ast.parse(''.join(tagged[0]['source']))
-    return [t.id for n in tree.body if isinstance(n, ast.Assign) for t in n.targets if isinstance(t, ast.Name)]
 
 def sweep_rows(points: Sequence[dict], outputs: Sequence) -> list[dict]:
     "Tidy rows: each point's parameters joined to each of its result rows."
