@@ -117,6 +117,7 @@ def probe_truth_counts(root, cfg: dict, split: str) -> tuple[dict, dict]:
     return rep.alignments, counts
 
 def probe_truth(root, cfg: dict, split: str) -> dict:
+    "Episode id → `Alignment` the MIA probe scores against: the world's true steps, or FG-R2R's mapped onto the split."
     return probe_truth_counts(root, cfg, split)[0]
 
 # %% ../nbs/17_sources.ipynb #99f5d180
