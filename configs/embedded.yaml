@@ -32,11 +32,22 @@ espa:
     stride: 2
     frame_width: 64
     frame_height: 48
-# MIA / MAG supervised fine-tuning (route2step train): tiny Qwen2.5-VL models trained from scratch on the world's
-# train split with its step annotations (the analogue of the paper's Landmark-RxR supervision), compact prompts,
-# 56x56 frames. The appendix's optimiser settings; a from-scratch learning rate. Step counts sized for the hour: MAG's
-# loss has levelled off by 200 steps; MIA's still falls slowly after 400 (0.36 at step 410 against 0.31 at 600 in a
-# 600-step run), the price of fitting the hour on a slow day.
+# The analogue of the paper's pretrained ViT (route2step vision): the tiny models' vision tower trained on pretext
+# tasks over the train houses' frames (every 2nd expert frame and 1,500 random poses per house), then frozen in every
+# model; held-out scores in runs/embedded/vision/vision.json.
+vision:
+  epochs: 3
+  batch_size: 128
+  learning_rate: 0.002
+  stride: 2
+  random_per_house: 1500
+# MIA / MAG supervised fine-tuning (route2step train): tiny Qwen2.5-VL models, language model trained from scratch and
+# the pretrained tower frozen (tower: true), on the world's train split with its step annotations (the analogue of the
+# paper's Landmark-RxR supervision), compact prompts, 56x56 frames. The tower's features are computed once per frame
+# and read from runs/embedded/features/ (cache_features), so training runs only the merger and the language model.
+# Extra states: 4 near-goal poses per episode (answer: stop) and 20 off-path poses per episode for MAG and the action
+# task (answer: the expert's chunk from there). The appendix's optimiser settings; a from-scratch learning rate. The
+# unified baseline gets as many samples as MIA and MAG together (the same budget).
 sft:
   stages: [mia, mag, unified]
   template: compact
@@ -46,13 +57,17 @@ sft:
   frame_width: 64
   frame_height: 48
   seed: 0
-  mia: {max_steps: 400, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 200, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 200, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  tower: true
+  cache_features: true
+  near_goal: {per_route: 4}
+  off_path: {per_route: 20}
+  mia: {max_steps: 450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 600, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 1050, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on 16 evenly spread val_unseen episodes with a 120-step limit
+# from the expert-path ones (D_E replay 1:1); evaluation on all 100 val_unseen episodes with a 120-step limit
 # (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
 variants:
   rollout_episodes: 40
@@ -60,7 +75,7 @@ variants:
   replay: 1.0
   finetune: {max_steps: 48, batch_size: 32, learning_rate: 0.0005, save_steps: 24, logging_steps: 10}
   eval_split: val_unseen
-  eval_episodes: 16
+  eval_episodes: 100
   max_steps: 120
   workers: 2
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor

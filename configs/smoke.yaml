@@ -23,8 +23,14 @@ espa:
     stride: 4
     frame_width: 64
     frame_height: 48
+# The vision tower pretrained on the world (route2step vision), at its smallest.
+vision: {epochs: 1, batch_size: 32, stride: 8, random_per_house: 20}
 sft:
   stages: [mia, mag, unified]
+  tower: true
+  cache_features: true
+  near_goal: {per_route: 1}
+  off_path: {per_route: 2}
   template: compact
   alignment: ground-truth
   size: smoke

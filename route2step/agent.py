@@ -15,7 +15,7 @@ from .core import STOP, MAX_EPISODE_STEPS, as_action
 from .interface import InterfaceState, NORMAL, RECOVERING, serialize_state
 
 # %% auto #0
-__all__ = ['Decision', 'Agent', 'Route2StepAgent', 'PolicyAgent', 'InjectedPolicyAgent']
+__all__ = ['Decision', 'Agent', 'Route2StepAgent', 'PolicyAgent', 'InjectedPolicyAgent', 'TrueProgressAgent', 'true_progress_run']
 
 # %% ../nbs/40_agent.ipynb #77651b14
 @dataclass
@@ -110,3 +110,47 @@ class InjectedPolicyAgent(PolicyAgent):
         return a
 
     def text(self) -> str: return self._injected
+
+# %% ../nbs/40_agent.ipynb #cd4cab54
+class TrueProgressAgent:
+    "MAG with the true active sub-instruction and Normal (see above); `alignments`/`trajectories` by episode id."
+    def __init__(self, mag, alignments: dict, trajectories: dict, *, reach_m: float = 1.0, temperature: float = 0.0, seed: int | None = None):
+        self.mag, self.alignments, self.trajectories, self.reach_m = mag, alignments, trajectories, float(reach_m)
+        self.temperature, self.seed, self.env = temperature, seed, None
+        self.instruction, self.frames, self.queue, self.decisions, self.t, self.k = '', [], [], [], 0, 0
+
+    def reset(self, instruction: str, episode=None) -> None:
+        from route2step.core import semantic_waypoints
+        if episode is None or episode.episode_id not in self.alignments:
+            raise ValueError(f"TrueProgressAgent: no true steps for episode {getattr(episode, 'episode_id', None)!r}")
+        al, tr = self.alignments[episode.episode_id], self.trajectories[episode.episode_id]
+        self.steps = list(al.sub_instructions)
+        self.waypoints = [np.asarray(w.position, float) for w in semantic_waypoints(tr, al)]
+        self.instruction, self.frames, self.queue, self.decisions, self.t, self.k = instruction, [], [], [], 0, 0
+
+    def active_step(self, position) -> int:
+        "The active step at `position` (advancing past every waypoint reached in turn)."
+        p = np.asarray(position, float)
+        while self.k < len(self.steps) - 1 and np.linalg.norm((p - self.waypoints[self.k])[[0, 2]]) <= self.reach_m: self.k += 1
+        return self.k
+
+    def act(self, frame: np.ndarray) -> int:
+        if self.env is None: raise RuntimeError("TrueProgressAgent needs its env (run it with agent.true_progress_run)")
+        self.frames.append(np.asarray(frame))
+        k = self.active_step(self.env.pose.position)
+        if not self.queue:
+            st = InterfaceState(self.steps[k])
+            acts, raw, idx = self.mag(self.instruction, st, self.frames, temperature=self.temperature, seed=self.seed)
+            self.decisions.append(Decision(self.t, None, None, serialize_state(st), NORMAL, idx, raw, list(acts), f"true step {k}"))
+            self.queue = list(acts)
+        a = int(as_action(self.queue.pop(0)))
+        if a == STOP: self.queue = []
+        self.t += 1
+        return a
+
+def true_progress_run(env, agent, episode, max_steps: int = MAX_EPISODE_STEPS) -> dict:
+    "`evaluate.run_episode` with the agent told its env (the `run` argument of `evaluate.evaluate`)."
+    from route2step.evaluate import run_episode
+    agent.env = env
+    try: return run_episode(env, agent, episode, max_steps)
+    finally: agent.env = None

@@ -19,8 +19,8 @@ from . import __version__
 
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings',
-           'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_train',
-           'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter',
+           'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_vision',
+           'cmd_train', 'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter',
            'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes', 'recorded_seconds', 'longest_first',
            'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory', 'real_data_preflight',
            'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'record_reproduce',
@@ -210,6 +210,18 @@ def cmd_perturb(args) -> int:
     print(f"{out}: {sum(v['accepted'] for v in stats.values())} queries ({acc} accepted)")
     return 0
 
+# %% ../nbs/90_cli.ipynb #745a0e27
+def cmd_vision(args) -> int:
+    from route2step.vision import train_vision_stage
+    root, cfg = _repo_and_profile(args)
+    if not cfg.get('vision'): print(f"profile {cfg['profile']}: no 'vision:' section; nothing to pretrain"); return 0
+    s = train_vision_stage(root, cfg, force=args.force, progress=not args.quiet)
+    h = s['held_out']
+    print(f"vision tower {s['digest']}: {s['frames']} frames, {s['steps']} steps, loss {s['final_loss']:.3f}; held out (val_unseen): "
+          f"free walk error {h['free_abs_error_m']:.2f} m, seen room {h['seen_accuracy']:.2f}, landmark {h['landmark_kind_accuracy']:.2f}, "
+          f"room {h['room_accuracy']:.2f} [{s['train_seconds']:.0f} s]")
+    return 0
+
 # %% ../nbs/90_cli.ipynb #45587699
 def cmd_train(args) -> int:
     from route2step.sft import train_stage, end_distributed
@@ -267,6 +279,11 @@ def cmd_evaluate(args) -> int:
         if recs:
             a = aggregate(recs)
             print(f"{n}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
+    if not args.variant and not args.shard and cfg.get('world'):                 # the action level alone: MAG told the world's true steps
+        from route2step.variants import evaluate_true_progress
+        recs = evaluate_true_progress(root, cfg, 'mag', workers=args.workers, progress=not args.quiet)
+        a = aggregate(recs)
+        print(f"mag + true steps: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
     return 0
 
 # %% ../nbs/90_cli.ipynb #6f698094
@@ -279,9 +296,9 @@ NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'e
                      'off_path_examples': ['world'], 'module_training': ['world', 'sft'], 'level_separation': ['sft', 'variants'],
                      'main_results': ['variants'], 'semantic_progress_robustness': ['variants'],
                      'paired_recovery_routing': ['variants'], 'execution_trace': ['variants'],
-                     'cross_policy_transfer': ['variants']}
+                     'cross_policy_transfer': ['variants'], 'vision_pretraining': ['world', 'vision']}
 
-NOTEBOOK_NEEDS_FILES = {'semantic_progress_robustness': ['probe/val_unseen_offpath.jsonl']}
+NOTEBOOK_NEEDS_FILES = {'semantic_progress_robustness': ['probe/val_unseen_offpath.jsonl'], 'vision_pretraining': ['vision/vision.json']}
 
 def paper_notebooks(root: Path, names: Sequence[str] | None = None) -> list[Path]:
     "The paper notebooks of the repository at `root`, all or the ones named (with or without `.ipynb`)."
@@ -499,6 +516,9 @@ def cmd_reproduce(args) -> int:
     if stages and has_world:                                         # the stages every embedded-profile notebook reads
         rc = timed('world', cmd_world, SimpleNamespace(profile=args.profile, preset=None, seed=None, out=None, quiet=False, force=False))
         if rc: return rc
+        if cfg.get('vision'):                                        # every model starts from the pretrained tower
+            rc = timed('vision', cmd_vision, SimpleNamespace(profile=args.profile, force=False, quiet=True))
+            if rc: return rc
     elif stages and (modules or cfg.get('variants')):    # a real-data profile: check everything it needs before starting
         problems = real_data_preflight(root, cfg)
         if problems:
@@ -940,6 +960,13 @@ def build_parser() -> argparse.ArgumentParser:
     pq.add_argument('--quiet', action='store_true')
     pq.set_defaults(func=cmd_perturb)
 
+    vi = sub.add_parser('vision', help="pretrain the embedded profile's vision tower on the train houses (then frozen in every model)",
+                        description="The analogue of the paper's pretrained ViT: the tiny Qwen2.5-VL vision tower trained on pretext tasks "
+                                    "(free walking distance, room and landmark per image column, current room) over the train houses' frames; "
+                                    "writes runs/<profile>/vision/ (tower.safetensors, vision.json with held-out scores).")
+    vi.add_argument('--profile', default='embedded'); vi.add_argument('--force', action='store_true'); vi.add_argument('--quiet', action='store_true')
+    vi.set_defaults(func=cmd_vision)
+
     t = sub.add_parser('train', help='train MIA, MAG or the unified baseline (expert-path initialisation; HF Trainer; resumable)',
                        description="Supervised fine-tuning of one module on the profile's train split: D_E samples, vision tower frozen, "
                                    "merger and language model trained. Works under torchrun/accelerate; --ddp-backend gloo on CPUs.")
@@ -967,7 +994,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     ev = sub.add_parser('evaluate', help='evaluate variants on the evaluation split: one record per episode, resumable, sharded, parallel',
                         description="Run each variant's agent on the profile's evaluation episodes; records go to runs/<profile>/eval/<variant>.jsonl "
-                                    "(a killed run resumes; under torchrun each rank takes its shard).")
+                                    "(a killed run resumes; under torchrun each rank takes its shard). With an embedded world and no "
+                                    "--variant or --shard, also the expert-path MAG told the world's true active sub-instruction "
+                                    "(eval/true_progress_mag.jsonl): the action level alone.")
     ev.add_argument('--profile', default='embedded'); ev.add_argument('--variant', nargs='+', help='variant names (default: all of the profile)')
     ev.add_argument('--shard', help='i/n: whole scenes dealt round robin (default: torchrun rank/world size, else 0/1)')
     ev.add_argument('--workers', type=int, help="worker processes on this machine (default: the profile's)")

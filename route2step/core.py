@@ -51,6 +51,7 @@ def as_action(value: Any) -> Action:
 def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
     "Wrap an angle in radians to (−π, π]."
     wrapped = np.pi - np.mod(np.pi - np.asarray(angle, dtype=float), 2 * np.pi)
+    wrapped = np.where(wrapped <= -np.pi, wrapped + 2 * np.pi, wrapped)   # just above π rounds to −π: fold it back (idempotent)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 def angular_distance(a: float | np.ndarray, b: float | np.ndarray) -> float | np.ndarray:

@@ -11,6 +11,7 @@ import io
 import json
 import os
 import tempfile
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -19,13 +20,14 @@ import numpy as np
 
 from .core import STOP
 from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemplate, mag_frame_indices,
-                                  mia_frame_indices, parse_action_chunk, parse_state, actions_to_text, power_law_indices)
+                                  mia_frame_indices, parse_action_chunk, parse_state, actions_to_text, power_law_indices, ACTION_TEXT)
 from .navgrid import require
 
 # %% auto #0
-__all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_SIZES', 'train_tokenizer', 'build_processor', 'tiny_qwen_config',
-           'build_tiny', 'load_local', 'save_checkpoint', 'no_hf_progress_bars', 'check_frames', 'LocalBackend',
-           'ServerBackend', 'MIAOutput', 'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
+__all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_SIZES', 'train_tokenizer', 'build_processor', 'tiny_vision_config',
+           'tiny_qwen_config', 'build_tiny', 'load_local', 'save_checkpoint', 'no_hf_progress_bars', 'check_frames',
+           'LocalBackend', 'ServerBackend', 'vision_tower', 'frame_digest', 'window_order', 'tower_features',
+           'cached_vision', 'expand_image_tokens', 'MIAOutput', 'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
 
 # %% ../nbs/31_models.ipynb #3a885a70
 QWEN_SPECIAL = ['<|endoftext|>', '<|im_start|>', '<|im_end|>', '<|vision_start|>', '<|vision_end|>', '<|image_pad|>', '<|video_pad|>']
@@ -35,9 +37,10 @@ QWEN_CHAT_TEMPLATE = ("{% for message in messages %}<|im_start|>{{ message['role
                       "{% endfor %}<|im_end|>\n{% endif %}{% endfor %}{% if add_generation_prompt %}<|im_start|>assistant\n{% endif %}")
 
 def train_tokenizer(texts: Sequence[str], vocab_size: int = 1200):
-    "A byte-level BPE trained on `texts` (plus the interface's fixed texts), as a Qwen2Tokenizer with Qwen's special tokens."
+    """A byte-level BPE trained on `texts` (plus the interface's fixed texts), as a Qwen2Tokenizer with Qwen's special
+    tokens; each of the four action texts (`Move forward 25 cm`, ...) is one added token."""
     require('tokenizers', 'models'); require('transformers', 'models')
-    from tokenizers import Tokenizer, models as tm, trainers, pre_tokenizers, decoders
+    from tokenizers import Tokenizer, AddedToken, models as tm, trainers, pre_tokenizers, decoders
     from transformers import Qwen2Tokenizer
     fixed = [actions_to_text([a, b, c]) for a in (1, 2, 3) for b in (1, 2, 3) for c in (1, 2, 3, 0)] + [
         t.system for t in TEMPLATES.values()] + [t.mia_prompt + t.mag_prompt + t.unified_prompt for t in TEMPLATES.values()] + [
@@ -53,6 +56,7 @@ def train_tokenizer(texts: Sequence[str], vocab_size: int = 1200):
         merges = [tuple(l.rstrip('\n').split(' ')) for l in Path(d, 'merges.txt').read_text().splitlines(True) if l.strip() and not l.startswith('#version')]
     tok = Qwen2Tokenizer(vocab=vocab, merges=merges)
     tok.add_special_tokens({'additional_special_tokens': QWEN_SPECIAL[1:]})
+    tok.add_tokens([AddedToken(t, normalized=False, special=False) for t in ACTION_TEXT.values()])
     tok.pad_token = '<|endoftext|>'; tok.eos_token = '<|im_end|>'
     tok.chat_template = QWEN_CHAT_TEMPLATE
     return tok
@@ -70,16 +74,22 @@ TINY_SIZES = {
     'smoke': {'text': dict(hidden_size=64, intermediate_size=128, num_hidden_layers=2, num_attention_heads=2, num_key_value_heads=1,
                            mrope_section=[4, 6, 6]),
               'vision': dict(depth=2, hidden_size=32, intermediate_size=64, num_heads=2, fullatt_block_indexes=[1])},
-    'embedded': {'text': dict(hidden_size=192, intermediate_size=512, num_hidden_layers=4, num_attention_heads=6, num_key_value_heads=2,
+    'embedded': {'text': dict(hidden_size=128, intermediate_size=320, num_hidden_layers=4, num_attention_heads=4, num_key_value_heads=2,
                               mrope_section=[4, 6, 6]),
                  'vision': dict(depth=2, hidden_size=96, intermediate_size=192, num_heads=3, fullatt_block_indexes=[1])},
 }
+
+def tiny_vision_config(size: str = 'embedded', out_hidden: int | None = None) -> dict:
+    "The vision tower's configuration (keyword arguments of `Qwen2_5_VLVisionConfig`) of tiny size `size`."
+    if size not in TINY_SIZES: raise ValueError(f"unknown tiny size {size!r}; known: {', '.join(TINY_SIZES)}")
+    return dict(patch_size=14, spatial_merge_size=2, temporal_patch_size=2, window_size=56,
+                out_hidden_size=out_hidden or TINY_SIZES[size]['text']['hidden_size'], **TINY_SIZES[size]['vision'])
 
 def tiny_qwen_config(tokenizer, size: str = 'embedded'):
     "A Qwen2_5_VLConfig of the real architecture at size `size`, with `tokenizer`'s vocabulary and special tokens."
     from transformers import Qwen2_5_VLConfig
     if size not in TINY_SIZES: raise ValueError(f"unknown tiny size {size!r}; known: {', '.join(TINY_SIZES)}")
-    t, v = dict(TINY_SIZES[size]['text']), dict(TINY_SIZES[size]['vision'])
+    t = dict(TINY_SIZES[size]['text'])
     ids = tokenizer.convert_tokens_to_ids
     sec = t.pop('mrope_section')
     if sum(sec) * 2 != t['hidden_size'] // t['num_attention_heads']: raise ValueError("mrope_section must sum to half the head dimension")
@@ -87,18 +97,23 @@ def tiny_qwen_config(tokenizer, size: str = 'embedded'):
     return Qwen2_5_VLConfig(
         text_config=dict(vocab_size=len(tokenizer), max_position_embeddings=4096, bos_token_id=None, eos_token_id=eos, pad_token_id=pad,
                          rope_parameters={'rope_type': 'default', 'rope_theta': 10000.0, 'mrope_section': sec}, **t),
-        vision_config=dict(patch_size=14, spatial_merge_size=2, temporal_patch_size=2, window_size=56, out_hidden_size=t['hidden_size'], **v),
+        vision_config=tiny_vision_config(size),
         image_token_id=ids('<|image_pad|>'), video_token_id=ids('<|video_pad|>'), vision_start_token_id=ids('<|vision_start|>'),
         vision_end_token_id=ids('<|vision_end|>'), bos_token_id=None, eos_token_id=eos, pad_token_id=pad)
 
-def build_tiny(texts: Sequence[str], size: str = 'embedded', seed: int = 0, vocab_size: int = 1200, image_size: int = 56):
-    "(model, processor): a randomly initialised tiny Qwen2.5-VL and its processor, tokenizer trained on `texts`."
+def build_tiny(texts: Sequence[str], size: str = 'embedded', seed: int = 0, vocab_size: int = 1200, image_size: int = 56,
+               tower: str | Path | None = None):
+    """(model, processor): a tiny Qwen2.5-VL and its processor, tokenizer trained on `texts`; the language model is
+    randomly initialised, the vision tower too unless `tower` names a pretrained one (`vision.save_tower`)."""
     torch = require('torch', 'models')
     from transformers import Qwen2_5_VLForConditionalGeneration
     tok = train_tokenizer(texts, vocab_size)
     proc = build_processor(tok, image_size)
     torch.manual_seed(seed)
     model = Qwen2_5_VLForConditionalGeneration(tiny_qwen_config(tok, size))
+    if tower is not None:
+        from route2step.vision import load_tower_weights
+        load_tower_weights(model.model.visual, tower, size)
     model.generation_config.pad_token_id = tok.pad_token_id; model.generation_config.eos_token_id = tok.eos_token_id
     return model.eval(), proc
 
@@ -148,16 +163,40 @@ def check_frames(frames) -> list[np.ndarray]:
     return out
 
 class LocalBackend:
-    "A loaded Qwen2.5-VL model and its processor."
-    def __init__(self, model, processor, max_new_tokens: int = 48):
+    """A loaded Qwen2.5-VL model and its processor. With `cache_features`, the frozen vision tower runs once per distinct
+    frame (kept for the last `cached_frames` frames) and only the merger and the language model run per call."""
+    def __init__(self, model, processor, max_new_tokens: int = 48, cache_features: bool = False, cached_frames: int = 1024):
         self.model, self.processor, self.max_new_tokens = model, processor, max_new_tokens
+        self.cache_features, self.cached_frames, self._features = cache_features, cached_frames, OrderedDict()
 
     @classmethod
-    def from_path(cls, path, **kw): return cls(*load_local(path, **{k: v for k, v in kw.items() if k in ('device', 'dtype')}))
+    def from_path(cls, path, **kw):
+        return cls(*load_local(path, **{k: v for k, v in kw.items() if k in ('device', 'dtype')}),
+                   **{k: v for k, v in kw.items() if k in ('max_new_tokens', 'cache_features', 'cached_frames')})
+
+    def frame_features(self, frames: Sequence[np.ndarray]):
+        "(tower features of the frames, concatenated; image_grid_thw), each distinct frame through the tower once."
+        torch = require('torch', 'models')
+        keys = [frame_digest(f) for f in frames]
+        todo = [i for i, k in enumerate(keys) if k not in self._features]
+        if todo:
+            pix = self.processor.image_processor(images=[frames[i] for i in dict.fromkeys(todo)], return_tensors='pt')
+            visual = vision_tower(self.model)
+            with torch.inference_mode():
+                feats = tower_features(visual, pix['pixel_values'].to(self.model.device), pix['image_grid_thw'].to(self.model.device))
+            sizes = pix['image_grid_thw'].prod(-1).tolist()
+            for i, f, g in zip(dict.fromkeys(todo), torch.split(feats, sizes), pix['image_grid_thw']):
+                self._features[keys[i]] = (f, g)
+        for k in keys: self._features.move_to_end(k)
+        while len(self._features) > max(self.cached_frames, len(frames)): self._features.popitem(last=False)
+        return torch.cat([self._features[k][0] for k in keys]), torch.stack([self._features[k][1] for k in keys])
 
     def inputs(self, messages: list[dict], frames: Sequence[np.ndarray]):
         text = self.processor.apply_chat_template(messages, tokenize=False, add_generation_prompt=True)
-        return self.processor(text=[text], images=list(frames), return_tensors='pt').to(self.model.device)
+        if not self.cache_features: return self.processor(text=[text], images=list(frames), return_tensors='pt').to(self.model.device)
+        feats, grid = self.frame_features(frames)
+        return {**expand_image_tokens(self.processor.tokenizer, text, grid, vision_tower(self.model).spatial_merge_size),
+                'pixel_values': feats, 'image_grid_thw': grid.to(self.model.device)}
 
     def generate(self, messages: list[dict], frames: Sequence[np.ndarray], temperature: float = 0.0, seed: int | None = None,
                  max_new_tokens: int | None = None) -> str:
@@ -168,7 +207,7 @@ class LocalBackend:
         inp = self.inputs(messages, frames)
         if seed is not None: torch.manual_seed(seed)
         kw = dict(do_sample=True, temperature=temperature, top_p=1.0, top_k=0) if temperature > 0 else dict(do_sample=False)
-        with torch.inference_mode():                   # no autograd bookkeeping: the same tokens, ~10% faster on CPU than no_grad
+        with torch.inference_mode(), (cached_vision(self.model) if self.cache_features else contextlib.nullcontext()):
             out = self.model.generate(**inp, max_new_tokens=max_new_tokens or self.max_new_tokens, **kw)
         return self.processor.tokenizer.decode(out[0, inp['input_ids'].shape[1]:], skip_special_tokens=True)
 
@@ -191,6 +230,66 @@ class ServerBackend:
             msgs.append({'role': m['role'], 'content': [{'type': 'image_url', 'image_url': {'url': self._url(next(frames))}} if c['type'] == 'image'
                                                         else c for c in m['content']]})
         return chat_text(self.endpoint, msgs, temperature=temperature, max_tokens=max_new_tokens or self.max_new_tokens, seed=seed)
+
+# %% ../nbs/31_models.ipynb #826eb326
+def vision_tower(model):
+    "The vision tower (`visual`) of a Qwen2.5-VL model."
+    inner = getattr(model, 'model', model)
+    if hasattr(inner, 'visual'): return inner.visual
+    if hasattr(model, 'visual'): return model.visual
+    raise ValueError(f"{type(model).__name__} has no vision tower (visual)")
+
+def frame_digest(frame: np.ndarray) -> bytes:
+    "A digest of a frame's pixels and shape (what the in-memory feature cache is keyed by)."
+    import hashlib
+    a = np.ascontiguousarray(frame)
+    return hashlib.blake2b(a.tobytes(), digest_size=16, key=repr(a.shape).encode()).digest()
+
+def window_order(visual, grid_thw):
+    "The tower's window permutation of the 2 × 2 merge units of the images in `grid_thw`."
+    if hasattr(visual, 'get_window_index'): return visual.get_window_index(grid_thw)[0]
+    from transformers.vision_utils import get_vision_window_index
+    return get_vision_window_index(grid_thw, spatial_merge_size=visual.spatial_merge_size, window_size=visual.window_size,
+                                   patch_size=visual.patch_size)[0]
+
+def tower_features(visual, pixel_values, grid_thw):
+    "The last vision block's output for `pixel_values` (patches, width), in natural patch order (see above)."
+    torch = require('torch', 'models')
+    seen = {}
+    hook = visual.merger.register_forward_hook(lambda m, inp, out: seen.__setitem__('x', inp[0]))
+    try: type(visual).forward(visual, pixel_values.to(visual.dtype), grid_thw=grid_thw)   # the class's forward: also inside cached_vision
+    finally: hook.remove()
+    x, unit = seen['x'], visual.spatial_merge_size ** 2
+    back = torch.argsort(window_order(visual, grid_thw).to(x.device))
+    return x.reshape(-1, unit, x.shape[-1])[back].reshape(-1, x.shape[-1])
+
+@contextlib.contextmanager
+def cached_vision(model):
+    "Inside the block, `model`'s tower takes `tower_features` output as `pixel_values` and runs only its merger."
+    from transformers.modeling_outputs import BaseModelOutputWithPooling
+    visual = vision_tower(model)
+    def forward(hidden_states, grid_thw=None, **kw):
+        return BaseModelOutputWithPooling(last_hidden_state=hidden_states, pooler_output=visual.merger(hidden_states.to(visual.dtype)))
+    had = 'forward' in vars(visual)
+    old = vars(visual).get('forward')
+    visual.forward = forward
+    try: yield model
+    finally:
+        if had: visual.forward = old
+        else: del visual.forward
+
+def expand_image_tokens(tokenizer, text: str, grid_thw, merge: int = 2) -> dict:
+    """Tokenise a chat text whose images are single `<|image_pad|>` placeholders, each expanded to its merged-token
+    count, as the processor does: `input_ids`, `attention_mask` and `mm_token_type_ids` (1 on image tokens), which the
+    model needs to give image tokens their 3-D (time, row, column) rotary positions."""
+    counts = (grid_thw.prod(-1) // merge ** 2).tolist()
+    if text.count('<|image_pad|>') != len(counts):
+        raise ValueError(f"the text has {text.count('<|image_pad|>')} image placeholders but {len(counts)} images were given")
+    parts = text.split('<|image_pad|>')
+    text = parts[0] + ''.join('<|image_pad|>' * int(n) + rest for n, rest in zip(counts, parts[1:]))
+    enc = dict(tokenizer(text, return_tensors='pt'))
+    enc['mm_token_type_ids'] = (enc['input_ids'] == tokenizer.convert_tokens_to_ids('<|image_pad|>')).long()
+    return enc
 
 # %% ../nbs/31_models.ipynb #3b636eb7
 @dataclass

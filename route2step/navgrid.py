@@ -266,8 +266,9 @@ def move(g: NavGrid, position, heading: float, distance: float = FORWARD_STEP_M,
     return p[0], bool(hit[0])
 
 # %% ../nbs/11_navgrid.ipynb #0f963f7b
-def _best_heading(g: NavGrid, field, pos, heading, d0, step, turn, lookahead):
-    "Index k (turns, + left) of the reachable heading with the least distance after `lookahead` moves, or None."
+def _heading_scores(g: NavGrid, field, pos, heading, step, turn, lookahead):
+    """(ks, v): the turn counts k (+ left) of the reachable headings and, for each, the least geodesic distance its
+    first `lookahead` forward moves reach (inf when the first move is blocked)."""
     n_dir = int(round(2 * math.pi / turn))
     ks = np.arange(-(n_dir // 2) + 1, n_dir // 2 + 1)
     # canonical headings: the same absolute heading must score the same from any current heading (a 1e-16 difference
@@ -283,14 +284,16 @@ def _best_heading(g: NavGrid, field, pos, heading, d0, step, turn, lookahead):
         v = np.minimum(v, field_value(g, field, p))      # the closest the heading gets within the lookahead
         alive &= ~hit
     v[~first_moved] = np.inf
-    order = np.argsort(np.mod(hs, 2 * math.pi) + 1e-9 * ks)        # absolute heading order: position-only ties
-    vo = v[order]
-    if not np.any(vo < d0 - 1e-6): return None
-    return int(ks[order[int(np.argmin(vo))]])
+    return ks, hs, v
+
+def _best_heading(ks, hs, v) -> int:
+    "The k of the least distance; ties go to the smallest absolute heading (a choice that depends on the position only)."
+    order = np.argsort(np.mod(hs, 2 * math.pi) + 1e-9 * ks)
+    return int(ks[order[int(np.argmin(v[order]))]])
 
 def greedy_action(g: NavGrid, field: np.ndarray, position, heading: float, goal, *, stop_radius: float = 0.25,
                   goal_heading: float | None = None, heading_tol: float = math.radians(7.5),
-                  step: float = FORWARD_STEP_M, turn_deg: float = TURN_ANGLE_DEG) -> int:
+                  step: float = FORWARD_STEP_M, turn_deg: float = TURN_ANGLE_DEG, forward_tolerance: float = 0.05) -> int:
     "The next action of the greedy geodesic follower toward `goal` (STOP when there, or when it cannot get closer)."
     pos = np.asarray(position, dtype=float)
     d0 = float(field_value(g, field, pos)[0])
@@ -301,9 +304,13 @@ def greedy_action(g: NavGrid, field: np.ndarray, position, heading: float, goal,
     if not math.isfinite(d0): return STOP
     turn = math.radians(turn_deg)
     for lookahead in (2, 4):
-        k = _best_heading(g, field, pos, heading, d0, step, turn, lookahead)
-        if k is not None: break
-    if k is None: return STOP
+        ks, hs, v = _heading_scores(g, field, pos, heading, step, turn, lookahead)
+        if np.any(v < d0 - 1e-6): break
+    else: return STOP                               # no heading gets closer within four moves
+    ahead = v[int(np.flatnonzero(ks == 0)[0])]
+    # hysteresis: keep walking while the heading faced gets closer and is within `forward_tolerance` of the best one
+    if ahead < d0 - 1e-6 and ahead <= float(v.min()) + forward_tolerance: return MOVE_FORWARD
+    k = _best_heading(ks, hs, v)
     if k == 0: return MOVE_FORWARD
     n_dir = int(round(2 * math.pi / turn))
     if k == n_dir // 2: return TURN_LEFT            # straight behind: either way

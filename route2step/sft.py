@@ -9,6 +9,7 @@ import json
 import math
 import os
 import time
+import zlib
 from collections import OrderedDict
 from dataclasses import dataclass, field, asdict
 from pathlib import Path
@@ -18,14 +19,17 @@ import numpy as np
 
 from .core import Pose, STOP, Trajectory, Alignment
 from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemplate, serialize_state, parse_state,
-                                  mag_frame_indices, mia_frame_indices, actions_to_text, parse_action_chunk)
-from .models import uniform_frame_indices
+                                  mag_frame_indices, mia_frame_indices, actions_to_text, parse_action_chunk, ACTION_TEXT, STOP_TOKEN)
+from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from .navgrid import require
+from .vision import tower_path
 
 # %% auto #0
-__all__ = ['next_actions', 'expert_samples', 'write_samples', 'read_samples', 'FrameSource', 'sample_messages', 'encode_sample',
-           'collate', 'SampleDataset', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft',
-           'end_distributed', 'eval_mia_on_path', 'eval_mag_next_action', 'stage_settings', 'train_stage']
+__all__ = ['next_actions', 'expert_samples', 'expert_chunk_from', 'near_goal_samples', 'off_path_samples', 'write_samples',
+           'read_samples', 'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate',
+           'sample_length', 'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora',
+           'resuming_trainer', 'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
+           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'train_stage']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -50,17 +54,105 @@ def expert_samples(episodes, trajectories: dict, alignments: dict, module: str, 
         al.check_trajectory(tr)
         for t in range(0, tr.T, stride):
             st = InterfaceState(al.active_sub_instruction(t))
+            done = int(tr.actions[t]) == STOP                      # the goal frame: the route is complete
             base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'expert',
                     'frame_t': t, 'active_index': al.active_index(t)}
             acts = actions_to_text(next_actions(tr.actions, t))
             if module in ('mia', 'unified'):
                 idx = mia_frame_indices(t + 1) if module == 'mia' else uniform_frame_indices(t + 1)
+                say = InterfaceState(None, stop=True) if done else st
                 out.append({**base, 'sample_id': f"{module}:state:{e.episode_id}:{t}", 'module': module, 'task': 'state',
-                            'frames': _poses(tr, idx), 'interface': None, 'target': template.mia_answer(st) if module == 'mia' else serialize_state(st)})
+                            'frames': _poses(tr, idx), 'interface': None, 'target': template.mia_answer(say) if module == 'mia' else serialize_state(say)})
             if module in ('mag', 'unified'):
                 idx = mag_frame_indices(t + 1) if module == 'mag' else uniform_frame_indices(t + 1)
                 out.append({**base, 'sample_id': f"{module}:action:{e.episode_id}:{t}", 'module': module, 'task': 'action',
                             'frames': _poses(tr, idx), 'interface': serialize_state(st) if module == 'mag' else None, 'target': acts})
+    return out
+
+def _history(tr: Trajectory, upto: int, current: Pose, repeat: int = 1) -> list[dict]:
+    "The expert's poses before frame `upto`, then `current` (`repeat` times: an agent pressed against a wall sees it again)."
+    return _poses(tr, range(upto)) + [current.to_dict()] * repeat
+
+def _module_samples(module: str, base: dict, hist: list[dict], st: InterfaceState, say: InterfaceState | None, actions: Sequence[int] | None,
+                    template: PromptTemplate, sid: str) -> list[dict]:
+    "The samples of one state for `module`: MIA's / the unified state task's answer `say`, MAG's / the action task's chunk."
+    out, n = [], len(hist)
+    if module in ('mia', 'unified') and say is not None:
+        idx = mia_frame_indices(n) if module == 'mia' else uniform_frame_indices(n)
+        out.append({**base, 'sample_id': f"{module}:state:{sid}", 'module': module, 'task': 'state', 'frames': [hist[i] for i in idx],
+                    'interface': None, 'target': template.mia_answer(say) if module == 'mia' else serialize_state(say)})
+    if module in ('mag', 'unified') and actions:
+        idx = mag_frame_indices(n) if module == 'mag' else uniform_frame_indices(n)
+        out.append({**base, 'sample_id': f"{module}:action:{sid}", 'module': module, 'task': 'action', 'frames': [hist[i] for i in idx],
+                    'interface': serialize_state(st) if module == 'mag' else None, 'target': actions_to_text(actions)})
+    return out
+
+def expert_chunk_from(env, pose: Pose, goal, k: int = 3) -> list[int]:
+    "The expert's next ≤ k actions toward `goal` (a position: the route's end) from `pose`, STOP included when it stops."
+    env.set_pose(pose); out = []
+    for _ in range(k):
+        a = int(env.expert_action(np.asarray(goal, float)))
+        out.append(a)
+        if a == STOP: break
+        env.pose = env.peek(a)
+    return out
+
+def near_goal_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
+                      per_route: int = 4, radius: float = 0.2, heading_deg: float = 40.0, seed: int = 0) -> list[dict]:
+    """Extra goal states (see above): `per_route` poses within `radius` of a route's final pose, heading within
+    ±`heading_deg` of the final heading, after the expert's history; answers `[STOP]` (MIA) and `stop` (MAG)."""
+    out, poses = [], {}
+    for e in episodes:
+        if e.episode_id not in trajectories or e.episode_id not in alignments: continue
+        tr, al = trajectories[e.episode_id], alignments[e.episode_id]
+        key = (e.scene_id, e.trajectory_id)
+        if key not in poses:
+            rng = np.random.default_rng([seed, int(zlib.crc32(repr(key).encode()))])
+            env.reset(options={'episode': e}); end = tr.pose(tr.T - 1); ps = []
+            for _ in range(per_route):
+                r, th = radius * math.sqrt(rng.random()), rng.uniform(-math.pi, math.pi)
+                p = end.position + np.array([r * math.cos(th), 0.0, r * math.sin(th)])
+                try: ps.append(env.set_pose(Pose(p, end.heading + math.radians(rng.uniform(-heading_deg, heading_deg)))).pose)
+                except ValueError: continue                        # off the walkable area: skip this one
+            poses[key] = ps
+        base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'near-goal',
+                'frame_t': tr.T - 1, 'active_index': al.n - 1}
+        for j, pose in enumerate(poses[key]):
+            out += _module_samples(module, base, _history(tr, tr.T - 1, pose), InterfaceState(al.sub_instructions[-1]),
+                                   InterfaceState(None, stop=True), [STOP], template, f"{e.episode_id}:goal{j}")
+    return out
+
+def off_path_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
+                     per_route: int = 20, radius: float = 1.2, seed: int = 0) -> list[dict]:
+    """Expert actions off the path (see above): per route, `per_route` walkable poses within `radius` of a random expert
+    frame, with a random heading, after the expert's history up to that frame (the off-path frame shown 1-3 times);
+    the answer is the expert's chunk toward the goal, with the active step of that frame and Normal. MAG and the
+    action task only: what the modules are told stays the expert's."""
+    if module == 'mia': return []
+    from route2step import navgrid as ng
+    out, drawn = [], {}
+    for e in episodes:
+        if e.episode_id not in trajectories or e.episode_id not in alignments: continue
+        tr, al = trajectories[e.episode_id], alignments[e.episode_id]
+        key = (e.scene_id, e.trajectory_id)
+        if key not in drawn:
+            rng = np.random.default_rng([seed, int(zlib.crc32(repr(key).encode())), 1])
+            env.reset(options={'episode': e}); g = env.grid
+            comp = g.components[int(ng.snap(g, tr.positions[0])[0])]
+            items = []
+            for _ in range(per_route):
+                j = int(rng.integers(tr.T)); c = tr.positions[j]
+                near = np.flatnonzero((np.linalg.norm(g.positions - c, axis=1) <= radius) & (g.components == comp)
+                                      & (np.abs(g.positions[:, 1] - c[1]) < 0.3))
+                if not len(near): continue
+                pose = Pose(g.positions[int(rng.choice(near))], float(tr.headings[j] + rng.uniform(-math.pi, math.pi)))
+                items.append((j, pose, int(rng.integers(1, 4)), expert_chunk_from(env, pose, e.goal_position)))
+            drawn[key] = items
+        for i, (j, pose, rep, chunk) in enumerate(drawn[key]):
+            base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'off-path',
+                    'frame_t': j, 'active_index': al.active_index(j)}
+            out += _module_samples(module, base, _history(tr, j, pose, rep), InterfaceState(al.active_sub_instruction(j)), None,
+                                   chunk, template, f"{e.episode_id}:off{i}")
     return out
 
 def write_samples(samples: Sequence[dict], path) -> Path:
@@ -129,31 +221,80 @@ def sample_messages(sample: dict, template: PromptTemplate) -> list[dict]:
         return template.mag_messages(sample['instruction'], st, n)
     return template.unified_messages(sample['instruction'], n, task=sample['task'])
 
-def encode_sample(sample: dict, frames: Sequence[np.ndarray], processor, template: PromptTemplate) -> dict:
+def _with_answer(enc: dict, sample: dict, tokenizer) -> dict:
+    "Append the answer tokens to an encoded prompt: labels −100 on the prompt, mm_token_type_ids 0 on the answer."
     torch = require('torch', 'models')
+    ans = tokenizer(sample['target'] + '<|im_end|>', add_special_tokens=False, return_tensors='pt').input_ids[0]
+    ids = enc['input_ids'][0]
+    return {'input_ids': torch.cat([ids, ans]), 'labels': torch.cat([torch.full_like(ids, -100), ans]),
+            'mm_token_type_ids': torch.cat([enc['mm_token_type_ids'][0], torch.zeros_like(ans)])}
+
+def encode_sample(sample: dict, frames: Sequence[np.ndarray], processor, template: PromptTemplate) -> dict:
     prompt = processor.apply_chat_template(sample_messages(sample, template), tokenize=False, add_generation_prompt=True)
     enc = processor(text=[prompt], images=list(frames), return_tensors='pt')
-    ans = processor.tokenizer(sample['target'] + '<|im_end|>', add_special_tokens=False, return_tensors='pt').input_ids[0]
-    ids = torch.cat([enc['input_ids'][0], ans])
-    labels = torch.cat([torch.full_like(enc['input_ids'][0], -100), ans])
-    return {'input_ids': ids, 'labels': labels, 'pixel_values': enc['pixel_values'], 'image_grid_thw': enc['image_grid_thw']}
+    return {**_with_answer(enc, sample, processor.tokenizer), 'pixel_values': enc['pixel_values'], 'image_grid_thw': enc['image_grid_thw']}
+
+def encode_sample_features(sample: dict, features, grid_thw, processor, template: PromptTemplate, merge: int = 2) -> dict:
+    """`encode_sample` from cached tower features: `features` (frames, patches, width) of the sample's frames and their
+    `grid_thw` (frames, 3); `pixel_values` are then the features, for a model inside `models.cached_vision`."""
+    torch = require('torch', 'models')
+    prompt = processor.apply_chat_template(sample_messages(sample, template), tokenize=False, add_generation_prompt=True)
+    enc = expand_image_tokens(processor.tokenizer, prompt, grid_thw, merge)
+    f = torch.as_tensor(np.asarray(features))
+    return {**_with_answer(enc, sample, processor.tokenizer), 'pixel_values': f.reshape(-1, f.shape[-1]), 'image_grid_thw': grid_thw}
 
 def collate(batch: Sequence[dict], pad_id: int) -> dict:
     torch = require('torch', 'models')
     L = max(len(b['input_ids']) for b in batch)
     ids = torch.full((len(batch), L), pad_id, dtype=torch.long); lab = torch.full((len(batch), L), -100, dtype=torch.long)
-    att = torch.zeros((len(batch), L), dtype=torch.long)
+    att = torch.zeros((len(batch), L), dtype=torch.long); mm = torch.zeros((len(batch), L), dtype=torch.long)
     for i, b in enumerate(batch):
         n = len(b['input_ids']); ids[i, :n] = b['input_ids']; lab[i, :n] = b['labels']; att[i, :n] = 1
-    return {'input_ids': ids, 'attention_mask': att, 'labels': lab, 'pixel_values': torch.cat([b['pixel_values'] for b in batch]),
-            'image_grid_thw': torch.cat([b['image_grid_thw'] for b in batch])}
+        mm[i, :n] = b['mm_token_type_ids']
+    return {'input_ids': ids, 'attention_mask': att, 'labels': lab, 'mm_token_type_ids': mm,
+            'pixel_values': torch.cat([b['pixel_values'] for b in batch]), 'image_grid_thw': torch.cat([b['image_grid_thw'] for b in batch])}
+
+def sample_length(sample: dict, tokens_per_frame: int = 6) -> int:
+    "A cheap estimate of a sample's token count (what length bucketing sorts by): text characters / 4 and frames."
+    text = len(sample['instruction']) + len(sample.get('interface') or '') + len(sample['target'])
+    return text // 4 + tokens_per_frame * len(sample.get('frame_files') or sample['frames'])
 
 class SampleDataset:
-    "A torch-style dataset of samples (frames rendered on access)."
-    def __init__(self, samples, frame_source: FrameSource, processor, template: PromptTemplate):
+    """A torch-style dataset of samples: frames rendered on access, or, given `features` (a `vision.FeatureStore`),
+    their cached tower features. `lengths` are the estimates `sample_length` gives, for length bucketing."""
+    def __init__(self, samples, frame_source: FrameSource, processor, template: PromptTemplate, features=None):
         self.samples, self.fs, self.processor, self.template = list(samples), frame_source, processor, template
+        self.features = features
+        self.lengths = [sample_length(s) for s in self.samples]
+        if features is not None:
+            bad = next((s['sample_id'] for s in self.samples if not s.get('frames')), None)
+            if bad: raise ValueError(f"sample {bad}: cached features need frame poses ('frames'), not frame files")
+            s0 = self.samples[0] if self.samples else None     # every frame has the grid of the first (one image size)
+            self.grid = None if s0 is None else processor.image_processor(
+                images=[frame_source.render(s0['scene_id'], Pose.from_dict(s0['frames'][0]))], return_tensors='pt')['image_grid_thw'][0]
     def __len__(self): return len(self.samples)
-    def __getitem__(self, i): return encode_sample(self.samples[i], self.fs.frames(self.samples[i]), self.processor, self.template)
+    def __getitem__(self, i):
+        s = self.samples[i]
+        if self.features is None: return encode_sample(s, self.fs.frames(s), self.processor, self.template)
+        f = self.features.features(s['scene_id'], [Pose.from_dict(p) for p in s['frames']])
+        return encode_sample_features(s, f, self.grid.repeat(len(f), 1), self.processor, self.template,
+                                      self.processor.image_processor.merge_size)
+
+def cache_sample_features(store, samples, progress: bool = True) -> int:
+    "Compute and store the tower features of every frame of `samples` (scene by scene); returns the number of frames."
+    by_scene: dict[str, dict] = {}
+    for s in samples:
+        for p in s.get('frames') or []: by_scene.setdefault(s['scene_id'], {})[tuple(p['position']) + (p['heading'],)] = p
+    try:
+        from tqdm.auto import tqdm
+        it = tqdm(sorted(by_scene), desc='frame features', disable=not progress)
+    except ImportError: it = sorted(by_scene)
+    n = 0
+    for scene in it:
+        store.features(scene, [Pose.from_dict(p) for p in by_scene[scene].values()]); n += len(by_scene[scene])
+        store.flush()
+    return n
+
 
 # %% ../nbs/32_sft.ipynb #f48b744d
 @dataclass
@@ -175,6 +316,7 @@ class TrainConfig:
     deepspeed: str | None = None
     ddp_backend: str | None = None
     dataloader_workers: int = 0
+    group_by_length: bool = True
 
 def freeze_vision(model) -> dict:
     "Freeze the vision tower except its merger; returns parameter counts (trainable, frozen)."
@@ -201,7 +343,7 @@ def resuming_trainer():
     "The Trainer class `train_sft` uses: the Hugging Face one, with a resume that really restores the weights (see below)."
     global _RESUMING_TRAINER
     if _RESUMING_TRAINER is not None: return _RESUMING_TRAINER
-    transformers = require('transformers', 'models')
+    transformers = require('transformers', 'models'); torch = require('torch', 'models')
 
     class ResumingTrainer(transformers.Trainer):
         def _load_from_checkpoint(self, resume_from_checkpoint, model=None):
@@ -213,14 +355,27 @@ def resuming_trainer():
             m.load_state_dict(saved.state_dict(), strict=True)                         # a mismatch is an error, not a warning
             del saved
 
+        def _get_train_sampler(self, train_dataset=None):
+            ds = self.train_dataset if train_dataset is None else train_dataset
+            lengths = getattr(ds, 'lengths', None)
+            if not getattr(self, 'group_by_length', False) or lengths is None or self.args.world_size > 1:
+                return super()._get_train_sampler(train_dataset)
+            from transformers.trainer_pt_utils import LengthGroupedSampler
+            g = torch.Generator(); g.manual_seed(int(self.args.data_seed if self.args.data_seed is not None else self.args.seed))
+            return LengthGroupedSampler(self.args.train_batch_size * self.args.gradient_accumulation_steps, lengths=lengths, generator=g)
+
     _RESUMING_TRAINER = ResumingTrainer
     return ResumingTrainer
 
 def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, config: TrainConfig = TrainConfig(),
-              template: PromptTemplate = COMPACT, progress: bool = True) -> dict:
-    "Fine-tune `model` on `samples` (see above); returns {'final': path, 'history': [...], 'counts': {...}}."
+              template: PromptTemplate = COMPACT, progress: bool = True, features=None) -> dict:
+    """Fine-tune `model` on `samples` (see above); returns {'final': path, 'history': [...], 'counts': {...}}. With
+    `features` (a `vision.FeatureStore` over this model's frozen tower) the tower's features are read from the store
+    and only the merger and the language model run."""
     torch = require('torch', 'models'); transformers = require('transformers', 'models')
+    import contextlib
     out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
+    base = model
     counts = freeze_vision(model)
     if config.lora: model = apply_lora(model, config.lora_rank)
     gpu = torch.cuda.is_available()
@@ -232,13 +387,15 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
         logging_steps=config.logging_steps, save_steps=config.save_steps, save_total_limit=config.save_total_limit, report_to='none',
         remove_unused_columns=False, dataloader_num_workers=config.dataloader_workers, deepspeed=config.deepspeed,
         ddp_backend=config.ddp_backend, ddp_find_unused_parameters=False, disable_tqdm=not progress, use_cpu=not gpu)
-    ds = SampleDataset(samples, frame_source, processor, template)
+    ds = SampleDataset(samples, frame_source, processor, template, features=features)
     pad = processor.tokenizer.pad_token_id
     trainer = resuming_trainer()(model=model, args=args, train_dataset=ds, data_collator=lambda b: collate(b, pad))
+    trainer.group_by_length = config.group_by_length
     if not progress: trainer.remove_callback(transformers.trainer_callback.PrinterCallback)   # quiet: no per-log prints either
     resume = any(out.glob('checkpoint-*'))
     t0 = time.time()
-    trainer.train(resume_from_checkpoint=True if resume else None)
+    with cached_vision(base) if features is not None else contextlib.nullcontext():
+        trainer.train(resume_from_checkpoint=True if resume else None)
     secs = time.time() - t0
     hist = [h for h in trainer.state.log_history if 'loss' in h]
     final = out / 'final'
@@ -265,7 +422,8 @@ def end_distributed(wait: bool = True) -> bool:
 # %% ../nbs/32_sft.ipynb #c4e74a36
 def eval_mia_on_path(mia, episodes, trajectories: dict, alignments: dict, frame_source: FrameSource, encoder=None,
                      stride: int = 3, max_episodes: int | None = None) -> dict:
-    "Strict on-path accuracy (%) of MIA over expert frames, and the always-first-step baseline."
+    """Strict on-path accuracy (%) of MIA over expert frames, the always-first-step baseline, and `exact_copy`: the
+    share (%) of replies that are exactly one of the episode's sub-instructions or `[STOP]`."""
     from route2step.probe import MiniLMEncoder, ProbeQuery, strict_accuracy, first_step_predictor
     encoder = encoder or MiniLMEncoder()
     qs, preds = [], []
@@ -277,7 +435,42 @@ def eval_mia_on_path(mia, episodes, trajectories: dict, alignments: dict, frame_
             qs.append(ProbeQuery(list(al.sub_instructions), al.active_index(t), 'on-path')); preds.append(out.raw)
     acc = strict_accuracy(qs, preds, encoder)['all']
     base = strict_accuracy(qs, [first_step_predictor(q) for q in qs], encoder)['all']
-    return {'queries': acc['queries'], 'accuracy': acc['accuracy'], 'baseline_first_step': base['accuracy']}
+    exact = [p.strip() in set(q.sub_instructions) | {STOP_TOKEN} for q, p in zip(qs, preds)]
+    return {'queries': acc['queries'], 'accuracy': acc['accuracy'], 'baseline_first_step': base['accuracy'],
+            'exact_copy': 100.0 * sum(exact) / max(len(exact), 1)}
+
+def answer_scores(model, processor, samples, frame_source: FrameSource, template: PromptTemplate = COMPACT, batch: int = 16,
+                  features=None) -> list[dict]:
+    """Per sample: the answer's negative log-likelihood (nats, summed over its tokens), its token count, and the
+    probability that the answer starts with stop (`p_stop`), under teacher forcing."""
+    torch = require('torch', 'models'); import contextlib
+    ds = SampleDataset(samples, frame_source, processor, template, features=features)
+    stop_id = processor.tokenizer(ACTION_TEXT[STOP], add_special_tokens=False).input_ids[0]
+    out = []
+    with torch.inference_mode(), cached_vision(model) if features is not None else contextlib.nullcontext():
+        for s in range(0, len(ds), batch):
+            items = [ds[i] for i in range(s, min(s + batch, len(ds)))]
+            b = collate(items, processor.tokenizer.pad_token_id)
+            labels = b.pop('labels')
+            logp = torch.log_softmax(model(**b).logits.float(), -1)[:, :-1]
+            tgt = labels[:, 1:]
+            mask = tgt != -100
+            tok = logp.gather(-1, tgt.clamp(min=0).unsqueeze(-1)).squeeze(-1)
+            first = mask.float().argmax(-1)                                        # the first answer position
+            for j, smp in enumerate(samples[s:s + len(items)]):
+                out.append({'sample_id': smp['sample_id'], 'nll': float(-(tok[j][mask[j]]).sum()), 'tokens': int(mask[j].sum()),
+                            'p_stop': float(logp[j, first[j], stop_id].exp())})
+    return out
+
+def label_prior_nll(train_samples, test_samples) -> float:
+    """The label-prior floor: nats per answer token of a model that never looks at a frame and only knows how often
+    each answer occurs in `train_samples` (add-one smoothed), on `test_samples`; token counts are the answers' own
+    (`tokens` of `answer_scores`), given as `test_samples[i]['tokens']`."""
+    from collections import Counter
+    c = Counter(s['target'] for s in train_samples)
+    total, kinds = sum(c.values()), len(c) + 1
+    nats = sum(-math.log((c.get(s['target'], 0) + 1) / (total + kinds)) for s in test_samples)
+    return nats / max(sum(s['tokens'] for s in test_samples), 1)
 
 def eval_mag_next_action(mag, episodes, trajectories: dict, alignments: dict, frame_source: FrameSource, stride: int = 3,
                          max_episodes: int | None = None) -> dict:
@@ -302,19 +495,33 @@ def stage_settings(cfg: dict, module: str) -> dict:
     return {'module': module, 'template': s.get('template', 'compact'), 'alignment': s.get('alignment', 'ground-truth'),
             'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
-            'seed': s.get('seed', 0), 'train': train}
+            'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
+            'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path'))}
 
-def _data_key(root, cfg: dict, alignment: str) -> dict:
+def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
+    "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
+    from route2step.vision import FeatureStore
+    from route2step.models import vision_tower
+    return FeatureStore(Path(root) / cfg['run_dir'] / 'features', vision_tower(model), frame_source, image_size)
+
+def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
     "What the training data came from: the world's generator, or the train split's and its alignments' contents."
     from route2step.sources import split_files, espa_alignments_path
     from route2step.results import sha256_file
     w = cfg.get('world')
+    if tower:
+        v = Path(root) / cfg['run_dir'] / 'vision' / 'vision.json'
+        if not v.exists() or not tower_path(root, cfg).exists():
+            raise FileNotFoundError(f"{tower_path(root, cfg)}: the profile trains from a pretrained vision tower (sft.tower: true) "
+                                    "and there is none; run `route2step vision --profile ...` first")
+        t = {'tower': json.loads(v.read_text())['digest']}
+    else: t = {}
     if w and alignment == 'ground-truth':
-        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator')}
+        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator'), **t}
     ep, _ = split_files(root, cfg, 'train')
     k = {'train': sha256_file(ep)[:16]}
     if alignment == 'espa' and espa_alignments_path(root, cfg, 'train').exists(): k['alignments'] = sha256_file(espa_alignments_path(root, cfg, 'train'))[:16]
-    return k
+    return {**k, **t}
 
 def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | None = None, ddp_backend: str | None = None,
                 force: bool = False, progress: bool = True) -> dict:
@@ -328,7 +535,7 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
     done = out / 'history.json'
     key = json.loads(json.dumps(st))
-    data_key = _data_key(root, cfg, st['alignment'])
+    data_key = _data_key(root, cfg, st['alignment'], st['tower'])
     if not force and done.exists() and (out / 'final' / 'config.json').exists():
         h = json.loads(done.read_text())
         if h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items()): return h
@@ -336,13 +543,23 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     al = split_alignments(root, cfg, 'train', st['alignment'])
     template = TEMPLATES[st['template']]
     samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'])
+    if st['near_goal'] or st['off_path']:
+        from route2step.sources import env_factory
+        env = env_factory(root, cfg, render=False)()
+        if st['near_goal']: samples += near_goal_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['near_goal'])
+        if st['off_path']: samples += off_path_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['off_path'])
+        env.close()
     out.mkdir(parents=True, exist_ok=True)
     main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
     if main_rank: write_samples(samples, out / 'samples.jsonl')
     if st['base_model']: model, proc = load_local(root / st['base_model'])
-    else: model, proc = build_tiny([e.instruction_text for e in sp.episodes], st['size'], seed=st['seed'], image_size=st['image_size'])
+    else: model, proc = build_tiny([e.instruction_text for e in sp.episodes], st['size'], seed=st['seed'], image_size=st['image_size'],
+                                   tower=tower_path(root, cfg) if st['tower'] else None)
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress)
+    features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
+    if features is not None: cache_sample_features(features, samples, progress)
+    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress,
+                    features=features)
     fs.close()
     h = json.loads(done.read_text()) if done.exists() else {}
     if h and main_rank:

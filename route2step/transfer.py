@@ -38,8 +38,10 @@ class ServedPolicy:
 TRANSFER_POLICIES = {'unified': 'Unified policy, expert-path', 'unified+SG': 'Unified policy, corrected'}
 TRANSFER_MIA = 'mia+S'
 
-def make_transfer_agent(policy: str, with_mia: bool, models_dir, template: str = 'compact', mia: str = TRANSFER_MIA):
-    "The frozen policy `policy` (a checkpoint name under `models_dir`), with MIA's interface injected when `with_mia`."
+def make_transfer_agent(policy: str, with_mia: bool, models_dir, template: str = 'compact', mia: str = TRANSFER_MIA,
+                        cache_features: bool = False):
+    """The frozen policy `policy` (a checkpoint name under `models_dir`), with MIA's interface injected when `with_mia`
+    (`cache_features`: each distinct frame through the frozen tower once, see `models.LocalBackend`)."""
     from route2step.variants import _set_threads
     _set_threads()
     from route2step.models import LocalBackend, MIA, UnifiedPolicy
@@ -49,9 +51,10 @@ def make_transfer_agent(policy: str, with_mia: bool, models_dir, template: str =
     for c in [policy] + ([mia] if with_mia else []):
         if not (m / c / 'final' / 'config.json').exists():
             raise FileNotFoundError(f"transfer: checkpoint {m / c / 'final'} is missing (run `route2step train` / `route2step variants`)")
-    frozen = UnifiedPolicy(LocalBackend.from_path(m / policy / 'final'), t)
+    load = lambda c: LocalBackend.from_path(m / c / 'final', cache_features=cache_features)
+    frozen = UnifiedPolicy(load(policy), t)
     if not with_mia: return PolicyAgent(frozen)
-    return InjectedPolicyAgent(frozen, MIA(LocalBackend.from_path(m / mia / 'final'), t))
+    return InjectedPolicyAgent(frozen, MIA(load(mia), t))
 
 def transfer_path(eval_dir, policy: str, with_mia: bool) -> Path:
     "Where a setting's records go; the corrected unified policy alone is the `unified` variant, whose records are shared."
@@ -68,7 +71,8 @@ def evaluate_transfer(root, cfg: dict, policy: str, with_mia: bool, *, workers: 
     s = cfg.get('sft') or {}
     sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
-    make_agent = partial(make_transfer_agent, policy, with_mia, str(P['models']), s.get('template', 'compact'))
+    make_agent = partial(make_transfer_agent, policy, with_mia, str(P['models']), s.get('template', 'compact'),
+                         cache_features=bool(s.get('cache_features')))
     make_agent()                                           # a missing checkpoint fails here, before any worker starts
     make_env = _env_factory(P)
     return evaluate(make_env, make_agent, eps, transfer_path(P['eval'], policy, with_mia), shard=(0, 1), workers=workers or V['workers'],

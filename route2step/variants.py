@@ -16,7 +16,8 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'CHECKPOINTS', 'VARIANT_KEYS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed', 'finetune_samples',
            'variant_settings', 'pick_episodes', 'make_mag_policy', 'make_variant_agent', 'collect_rollouts',
-           'train_checkpoint', 'evaluate_variant', 'supervision_used', 'variant_table', 'ordering']
+           'train_checkpoint', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
+           'supervision_used', 'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -119,15 +120,16 @@ def _set_threads():
         import torch; torch.set_num_threads(1)
     except ImportError: pass
 
-def make_mag_policy(checkpoint, template: str = 'compact'):
-    "MAG from a local checkpoint (one CPU thread: rollout and evaluation workers run side by side)."
+def make_mag_policy(checkpoint, template: str = 'compact', cache_features: bool = False):
+    """MAG from a local checkpoint (one CPU thread: rollout and evaluation workers run side by side); with
+    `cache_features` its frozen tower sees each distinct frame once."""
     _set_threads()
     from route2step.models import LocalBackend, MAG
     from route2step.interface import TEMPLATES
-    return MAG(LocalBackend.from_path(checkpoint), TEMPLATES[template])
+    return MAG(LocalBackend.from_path(checkpoint, cache_features=cache_features), TEMPLATES[template])
 
-def make_variant_agent(variant: str, models_dir, template: str = 'compact'):
-    "The agent of a variant (its checkpoints under `models_dir`)."
+def make_variant_agent(variant: str, models_dir, template: str = 'compact', cache_features: bool = False):
+    "The agent of a variant (its checkpoints under `models_dir`; `cache_features`: see `make_mag_policy`)."
     _set_threads()
     from route2step.models import LocalBackend, MIA, MAG, UnifiedPolicy
     from route2step.interface import TEMPLATES
@@ -136,8 +138,9 @@ def make_variant_agent(variant: str, models_dir, template: str = 'compact'):
     for c in (v.mia, v.mag, v.unified):
         if c and not (m / c / 'final' / 'config.json').exists():
             raise FileNotFoundError(f"variant {variant}: checkpoint {m / c / 'final'} is missing (run `route2step variants` first)")
-    if v.unified: return PolicyAgent(UnifiedPolicy(LocalBackend.from_path(m / v.unified / 'final'), t))
-    return Route2StepAgent(MIA(LocalBackend.from_path(m / v.mia / 'final'), t), MAG(LocalBackend.from_path(m / v.mag / 'final'), t),
+    load = lambda c: LocalBackend.from_path(m / c / 'final', cache_features=cache_features)
+    if v.unified: return PolicyAgent(UnifiedPolicy(load(v.unified), t))
+    return Route2StepAgent(MIA(load(v.mia), t), MAG(load(v.mag), t),
                            fixed_normal=v.fixed_normal)
 
 def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | None = None) -> dict:
@@ -159,7 +162,7 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     rc = RolloutConfig(**V['rollouts'])
     run = partial(collect_episode, trajectories={e.episode_id: sp.trajectories[e.episode_id] for e in eps},
                   alignments={e.episode_id: al[e.episode_id] for e in eps}, config=rc)
-    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.get('template', 'compact')), eps, P['rollouts'] / 'train.jsonl',
+    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.get('template', 'compact'), bool(s.get('cache_features'))), eps, P['rollouts'] / 'train.jsonl',
                     shard=(0, 1), workers=workers or V['workers'], run=run, progress=progress, desc='rollouts')
     if len(recs) < len(eps): raise RuntimeError(f"{P['rollouts'] / 'train.jsonl'}: {len(eps) - len(recs)} episode(s) missing; rerun to complete them")
     from route2step.interface import TEMPLATES
@@ -193,7 +196,13 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     samples = finetune_samples(new, expert, seed=st['seed'], replay=V['replay'])
     model, proc = load_local(base_dir / 'final')
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **V['finetune']), template=TEMPLATES[st['template']], progress=progress)
+    features = None
+    if st['cache_features'] and all(s.get('frames') for s in samples):   # rollout frames are poses in the embedded world
+        from route2step.sft import profile_feature_store, cache_sample_features
+        features = profile_feature_store(root, cfg, model, fs, st['image_size'])
+        cache_sample_features(features, samples, progress)
+    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **V['finetune']), template=TEMPLATES[st['template']],
+                    progress=progress, features=features)
     fs.close()
     hist = json.loads(h.read_text()) if h.exists() else {}
     hist.update({'key': key, 'correction_samples': len(new), 'replay_samples': len(samples) - len(new)})
@@ -209,12 +218,37 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     s = cfg.get('sft') or {}
     sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
-    make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'))
+    make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'), bool(s.get('cache_features')))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
     make_env = _env_factory(P)
     return evaluate(make_env, make_agent, eps, P['eval'] / f'{name}.jsonl', shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
+
+def evaluate_true_progress(root, cfg: dict, checkpoint: str = 'mag', *, workers: int | None = None, progress: bool = True,
+                           reach_m: float = 1.0) -> list[dict]:
+    """MAG checkpoint `checkpoint` driven by the true active sub-instruction (`agent.TrueProgressAgent`) on the variants'
+    evaluation episodes; records in runs/<profile>/eval/true_progress_<checkpoint>.jsonl."""
+    from route2step.evaluate import evaluate
+    from route2step.agent import true_progress_run
+    P, V = _paths(root, cfg), variant_settings(cfg)
+    s = cfg.get('sft') or {}
+    if not (P['models'] / checkpoint / 'final' / 'config.json').exists():
+        raise FileNotFoundError(f"{P['models'] / checkpoint / 'final'}: no MAG checkpoint '{checkpoint}' (run `route2step train --module mag`)")
+    sp, al = _world_split(P, V['eval_split'])
+    eps = [e for e in pick_episodes(sp.episodes, V['eval_episodes']) if e.episode_id in al]
+    make_agent = partial(make_true_progress_agent, str(P['models'] / checkpoint / 'final'), {e.episode_id: al[e.episode_id] for e in eps},
+                         {e.episode_id: sp.trajectories[e.episode_id] for e in eps}, s.get('template', 'compact'),
+                         bool(s.get('cache_features')), reach_m)
+    return evaluate(_env_factory(P), make_agent, eps, P['eval'] / f'true_progress_{checkpoint}.jsonl', shard=(0, 1),
+                    workers=workers or V['workers'], max_steps=V['max_steps'], progress=progress, run=true_progress_run,
+                    desc=f'{checkpoint} + true steps')
+
+def make_true_progress_agent(checkpoint, alignments: dict, trajectories: dict, template: str = 'compact', cache_features: bool = False,
+                             reach_m: float = 1.0):
+    "The `TrueProgressAgent` over the MAG at `checkpoint` (see `evaluate_true_progress`)."
+    from route2step.agent import TrueProgressAgent
+    return TrueProgressAgent(make_mag_policy(checkpoint, template, cache_features), alignments, trajectories, reach_m=reach_m)
 
 # %% ../nbs/43_variants.ipynb #63001c97
 def supervision_used(variant: str, account: dict) -> dict:

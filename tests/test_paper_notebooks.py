@@ -139,7 +139,7 @@ def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
 
 def test_main_results_transfer_and_mia_direct(smoke_run):
     m = pd.read_csv(SMOKE / 'tables/main_results.csv')
-    assert len(m) == 3 and (m.episodes == 3).all() and (m.SR_lo <= m.SR).all()
+    assert len(m) == 4 and (m.episodes == 3).all() and (m.SR_lo <= m.SR).all()      # with MAG told the true steps
     ref = pd.read_csv(SMOKE / 'tables/main_results_paper_reference.csv').set_index('row')
     assert ref.loc['Route2Step (Ours)', 'r2r_SR'] == 55.3                 # the paper's number, as data
     t = pd.read_csv(SMOKE / 'tables/cross_policy_transfer.csv')
@@ -270,3 +270,19 @@ def test_a_finished_reproduce_is_not_recomputed(smoke_run, shared_data):
     r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True, env=env)
     assert r.returncode == 0 and f'({n - 1} cached)' in r.stdout and out.exists(), r.stdout[-2000:]
     assert 'real_world.ipynb ...' in r.stdout
+
+
+def test_vision_pretraining_and_the_gate_tables(smoke_run):
+    v = pd.read_csv(SMOKE / 'tables/vision_probes.csv').set_index('features')
+    assert {'raw pixels (16x12 thumbnails)', 'pretrained tower (route2step vision)', 'frozen random tower (the models before this stage)'} <= set(v.index)
+    assert v[['steering_balanced_accuracy', 'stopping_balanced_accuracy']].apply(lambda c: c.between(0, 1)).all().all()
+    assert (v['test frames'] > 0).all()
+    p = pd.read_csv(SMOKE / 'tables/vision_pretraining.csv')
+    s = json.loads((REPO / 'runs/smoke/vision/vision.json').read_text())
+    assert p['frames (train)'].iloc[0] == s['frames'] and 0 <= p['current room'].iloc[0] <= 1
+    g = pd.read_csv(SMOKE / 'tables/module_gates.csv')
+    assert len(g) == 6 and g.gate.str.startswith('MAG').sum() == 4 and g.gate.str.startswith('MIA').sum() == 2
+    n = pd.read_csv(SMOKE / 'tables/navigation_gates.csv')
+    assert n.gate.iloc[0].startswith('MAG with the true active sub-instruction') and len(n) == 4
+    m = pd.read_csv(SMOKE / 'tables/main_results.csv')
+    assert m.method.str.contains('true active sub-instruction').sum() == 1 and m.episodes.nunique() == 1

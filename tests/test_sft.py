@@ -34,7 +34,8 @@ def test_train_cli_writes_a_loadable_checkpoint(tmp_path):
     model, proc = load_local(out / 'final', device='cpu')
     assert model.config.model_type == 'qwen2_5_vl'
     samples = [json.loads(l) for l in (out / 'samples.jsonl').read_text().splitlines()]
-    assert {s['module'] for s in samples} == {'mia'} and all(s['source'] == 'expert' for s in samples)
+    assert {s['module'] for s in samples} == {'mia'} and {s['source'] for s in samples} == {'expert', 'near-goal'}   # no off-path for MIA
+    assert all(s['target'] == '[STOP]' for s in samples if s['source'] == 'near-goal')
 
 
 def test_two_process_torchrun_over_gloo(tmp_path):
