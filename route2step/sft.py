@@ -492,6 +492,10 @@ def stage_settings(cfg: dict, module: str) -> dict:
     if not s: raise ValueError(f"{cfg.get('_path')}: the profile has no 'sft:' section")
     mod = dict(s.get(module) or {})
     train = {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__}
+    for opt, known in (('near_goal', ('per_route', 'radius', 'heading_deg')), ('off_path', ('per_route', 'radius'))):
+        v = mod.get(opt, s.get(opt))
+        if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
+            raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
     return {'module': module, 'template': s.get('template', 'compact'), 'alignment': s.get('alignment', 'ground-truth'),
             'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
