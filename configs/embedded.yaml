@@ -46,8 +46,9 @@ vision:
 # paper's Landmark-RxR supervision), compact prompts, 56x56 frames. The tower's features are computed once per frame
 # and read from runs/embedded/features/ (cache_features), so training runs only the merger and the language model.
 # Extra states: 4 near-goal poses per episode (answer: stop) and 20 off-path poses per episode for MAG and the action
-# task (answer: the expert's chunk from there). The appendix's optimiser settings; a from-scratch learning rate. The
-# unified baseline gets as many samples as MIA and MAG together (the same budget).
+# task (answer: the expert's chunk from there). MAG's compact prompt is the interface alone, text before frames.
+# The appendix's optimiser settings; a from-scratch learning rate. The unified baseline gets as many samples as MIA and
+# MAG together (the same budget).
 sft:
   stages: [mia, mag, unified]
   template: compact
@@ -62,8 +63,8 @@ sft:
   near_goal: {per_route: 4}
   off_path: {per_route: 20}
   mia: {max_steps: 450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 600, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 1050, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 1500, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 1950, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue

@@ -31,6 +31,7 @@ sft:
   cache_features: true
   near_goal: {per_route: 1}
   off_path: {per_route: 2}
+  noisy_expert: {noise: 0.3, stride: 6}
   template: compact
   alignment: ground-truth
   size: smoke

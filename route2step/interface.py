@@ -106,6 +106,7 @@ class PromptTemplate:
     mag_prompt: str           # .format(instruction=..., interface=...)
     unified_prompt: str       # .format(instruction=...)
     think: bool = False       # MIA answers inside <think>…</think><answer>…</answer>
+    text_first: bool = False  # the text before the frames, so that the current frame sits next to the answer
 
     def mia_messages(self, instruction: str, n_frames: int) -> list[dict]:
         return self._messages(self.mia_prompt.format(instruction=instruction.strip()), n_frames)
@@ -124,8 +125,8 @@ class PromptTemplate:
 
     def _messages(self, text: str, n_frames: int) -> list[dict]:
         if n_frames < 1: raise ValueError("a prompt needs at least one frame")
-        return [{'role': 'system', 'content': self.system},
-                {'role': 'user', 'content': [{'type': 'image'}] * n_frames + [{'type': 'text', 'text': text}]}]
+        images, words = [{'type': 'image'}] * n_frames, [{'type': 'text', 'text': text}]
+        return [{'role': 'system', 'content': self.system}, {'role': 'user', 'content': words + images if self.text_first else images + words}]
 
 RELEASED = PromptTemplate(
     'released', 'You are an intelligent navigation robot.',
@@ -139,6 +140,6 @@ RELEASED = PromptTemplate(
                     "Instruction: {instruction}\nOutput the next actions (at most three)."),
     think=True)
 COMPACT = PromptTemplate('compact', 'You are an intelligent navigation robot.', mia_prompt='Instruction: {instruction}',
-                         mag_prompt='Instruction: {instruction}\nCurrent Sub-instruction: {interface}',
-                         unified_prompt='Instruction: {instruction}', think=False)
+                         mag_prompt='Current Sub-instruction: {interface}', unified_prompt='Instruction: {instruction}', think=False,
+                         text_first=True)
 TEMPLATES = {t.name: t for t in (RELEASED, COMPACT)}

@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .core import Pose, STOP, Trajectory, Alignment
+from .core import Pose, STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, Trajectory, Alignment
 from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemplate, serialize_state, parse_state,
                                   mag_frame_indices, mia_frame_indices, actions_to_text, parse_action_chunk, ACTION_TEXT, STOP_TOKEN)
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
@@ -25,11 +25,12 @@ from .navgrid import require
 from .vision import tower_path
 
 # %% auto #0
-__all__ = ['next_actions', 'expert_samples', 'expert_chunk_from', 'near_goal_samples', 'off_path_samples', 'write_samples',
-           'read_samples', 'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate',
-           'sample_length', 'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora',
-           'resuming_trainer', 'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
-           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'train_stage']
+__all__ = ['next_actions', 'path_left', 'expert_samples', 'expert_chunk_from', 'near_goal_samples', 'off_path_samples',
+           'noisy_expert_samples', 'write_samples', 'read_samples', 'FrameSource', 'sample_messages', 'encode_sample',
+           'encode_sample_features', 'collate', 'sample_length', 'SampleDataset', 'cache_sample_features',
+           'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft', 'end_distributed',
+           'eval_mia_on_path', 'answer_scores', 'label_prior_nll', 'eval_mag_next_action', 'stage_settings',
+           'profile_feature_store', 'train_stage']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -40,24 +41,32 @@ def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
         if a == STOP: break
     return out
 
+def path_left(tr: Trajectory) -> np.ndarray:
+    "Per frame, the metres of the expert's path still to walk (0 at the goal frame)."
+    steps = np.linalg.norm(np.diff(np.asarray(tr.positions, float), axis=0), axis=1)
+    return np.append(np.cumsum(steps[::-1])[::-1], 0.0)
+
 def _poses(tr: Trajectory, idx) -> list[dict]:
     return [tr.pose(int(i)).to_dict() for i in idx]
 
 def expert_samples(episodes, trajectories: dict, alignments: dict, module: str, template: PromptTemplate = COMPACT,
-                   stride: int = 1) -> list[dict]:
-    "D_E for `module` (mia, mag or unified): one sample per expert frame (every `stride`-th), in the on-disk format."
+                   stride: int = 1, stop_within: float = 0.0) -> list[dict]:
+    """D_E for `module` (mia, mag or unified): one sample per expert frame (every `stride`-th), in the on-disk format.
+    Frames with at most `stop_within` metres of the expert's path left answer stop, as at the goal frame."""
     if module not in ('mia', 'mag', 'unified'): raise ValueError(f"unknown module {module!r}")
+    if not stop_within >= 0: raise ValueError(f"stop_within must be >= 0 metres, got {stop_within!r}")
     out = []
     for e in episodes:
         if e.episode_id not in trajectories or e.episode_id not in alignments: continue
         tr, al = trajectories[e.episode_id], alignments[e.episode_id]
         al.check_trajectory(tr)
+        left = path_left(tr)
         for t in range(0, tr.T, stride):
             st = InterfaceState(al.active_sub_instruction(t))
-            done = int(tr.actions[t]) == STOP                      # the goal frame: the route is complete
+            done = int(tr.actions[t]) == STOP or (stop_within > 0 and left[t] <= stop_within + 1e-6)   # the route is complete (or as good as)
             base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'expert',
                     'frame_t': t, 'active_index': al.active_index(t)}
-            acts = actions_to_text(next_actions(tr.actions, t))
+            acts = actions_to_text([STOP] if done else next_actions(tr.actions, t))
             if module in ('mia', 'unified'):
                 idx = mia_frame_indices(t + 1) if module == 'mia' else uniform_frame_indices(t + 1)
                 say = InterfaceState(None, stop=True) if done else st
@@ -153,6 +162,43 @@ def off_path_samples(episodes, trajectories: dict, alignments: dict, module: str
                     'frame_t': j, 'active_index': al.active_index(j)}
             out += _module_samples(module, base, _history(tr, j, pose, rep), InterfaceState(al.active_sub_instruction(j)), None,
                                    chunk, template, f"{e.episode_id}:off{i}")
+    return out
+
+def noisy_expert_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
+                         noise: float = 0.3, stride: int = 3, horizon: float = 2.0, seed: int = 0) -> list[dict]:
+    """Expert actions along noisy expert rollouts (see above): from each route's start, the greedy geodesic expert
+    acts, but a random action replaces its own with probability `noise`; every `stride`-th state and the final one
+    are samples, with the visited poses as history and the expert's chunk toward the goal as the answer. One rollout
+    per route, shared by its instructions; the active step is that of the nearest expert frame ahead (within 16
+    frames of the last). MAG and the action task only."""
+    if module == 'mia': return []
+    if not 0 <= noise <= 1: raise ValueError(f"noise must be in [0, 1], got {noise!r}")
+    if stride < 1: raise ValueError(f"stride must be >= 1, got {stride!r}")
+    out, rolled = [], {}
+    for e in episodes:
+        if e.episode_id not in trajectories or e.episode_id not in alignments: continue
+        tr, al = trajectories[e.episode_id], alignments[e.episode_id]
+        key = (e.scene_id, e.trajectory_id)
+        if key not in rolled:
+            rng = np.random.default_rng([seed, int(zlib.crc32(repr(key).encode())), 2])
+            env.reset(options={'episode': e})
+            pose, hist, j, kept = env.pose, [], 0, []
+            for t in range(int(horizon * tr.T) + 10):
+                hist.append(pose.to_dict())
+                j += int(np.argmin(np.linalg.norm(np.asarray(tr.positions[j:j + 16]) - pose.position, axis=1)))
+                keep = t % stride == 0
+                chunk = expert_chunk_from(env, pose, e.goal_position, 3 if keep else 1)
+                if keep or chunk[0] == STOP: kept.append((t, j, chunk))
+                if chunk[0] == STOP: break
+                a = chunk[0] if rng.random() >= noise else int(rng.choice([MOVE_FORWARD, TURN_LEFT, TURN_RIGHT]))
+                pose = env.peek(a, pose)
+            rolled[key] = (hist, kept)
+        hist, kept = rolled[key]
+        for t, j, chunk in kept:
+            base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'noisy-expert',
+                    'frame_t': j, 'active_index': al.active_index(j)}
+            out += _module_samples(module, base, hist[:t + 1], InterfaceState(al.active_sub_instruction(j)), None, chunk, template,
+                                   f"{e.episode_id}:noisy{t}")
     return out
 
 def write_samples(samples: Sequence[dict], path) -> Path:
@@ -254,10 +300,12 @@ def collate(batch: Sequence[dict], pad_id: int) -> dict:
     return {'input_ids': ids, 'attention_mask': att, 'labels': lab, 'mm_token_type_ids': mm,
             'pixel_values': torch.cat([b['pixel_values'] for b in batch]), 'image_grid_thw': torch.cat([b['image_grid_thw'] for b in batch])}
 
-def sample_length(sample: dict, tokens_per_frame: int = 6) -> int:
-    "A cheap estimate of a sample's token count (what length bucketing sorts by): text characters / 4 and frames."
-    text = len(sample['instruction']) + len(sample.get('interface') or '') + len(sample['target'])
-    return text // 4 + tokens_per_frame * len(sample.get('frame_files') or sample['frames'])
+def sample_length(sample: dict, template: PromptTemplate = COMPACT, tokens_per_frame: int = 6) -> int:
+    """A cheap estimate of a sample's token count (what length bucketing sorts by): the characters / 4 of the text
+    `template` shows the module and of the answer, and the frames."""
+    msgs = sample_messages(sample, template)
+    text = sum(len(m['content']) if isinstance(m['content'], str) else sum(len(c.get('text', '')) for c in m['content']) for m in msgs)
+    return (text + len(sample['target'])) // 4 + tokens_per_frame * len(sample.get('frame_files') or sample['frames'])
 
 class SampleDataset:
     """A torch-style dataset of samples: frames rendered on access, or, given `features` (a `vision.FeatureStore`),
@@ -265,7 +313,7 @@ class SampleDataset:
     def __init__(self, samples, frame_source: FrameSource, processor, template: PromptTemplate, features=None):
         self.samples, self.fs, self.processor, self.template = list(samples), frame_source, processor, template
         self.features = features
-        self.lengths = [sample_length(s) for s in self.samples]
+        self.lengths = [sample_length(s, template) for s in self.samples]
         if features is not None:
             bad = next((s['sample_id'] for s in self.samples if not s.get('frames')), None)
             if bad: raise ValueError(f"sample {bad}: cached features need frame poses ('frames'), not frame files")
@@ -492,7 +540,8 @@ def stage_settings(cfg: dict, module: str) -> dict:
     if not s: raise ValueError(f"{cfg.get('_path')}: the profile has no 'sft:' section")
     mod = dict(s.get(module) or {})
     train = {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__}
-    for opt, known in (('near_goal', ('per_route', 'radius', 'heading_deg')), ('off_path', ('per_route', 'radius'))):
+    for opt, known in (('near_goal', ('per_route', 'radius', 'heading_deg')), ('off_path', ('per_route', 'radius')),
+                       ('noisy_expert', ('noise', 'stride', 'horizon'))):
         v = mod.get(opt, s.get(opt))
         if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
             raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
@@ -500,7 +549,9 @@ def stage_settings(cfg: dict, module: str) -> dict:
             'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
             'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
-            'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path'))}
+            'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path')),
+            'stop_within': float(mod.get('stop_within', s.get('stop_within', 0.0))),
+            'noisy_expert': mod.get('noisy_expert', s.get('noisy_expert'))}
 
 def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
     "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
@@ -546,12 +597,14 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     sp = load_profile_split(root, cfg, 'train')
     al = split_alignments(root, cfg, 'train', st['alignment'])
     template = TEMPLATES[st['template']]
-    samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'])
-    if st['near_goal'] or st['off_path']:
+    samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'], stop_within=st['stop_within'])
+    if st['near_goal'] or st['off_path'] or st['noisy_expert']:
         from route2step.sources import env_factory
         env = env_factory(root, cfg, render=False)()
         if st['near_goal']: samples += near_goal_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['near_goal'])
         if st['off_path']: samples += off_path_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['off_path'])
+        if st['noisy_expert']:
+            samples += noisy_expert_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['noisy_expert'])
         env.close()
     out.mkdir(parents=True, exist_ok=True)
     main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files

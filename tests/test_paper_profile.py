@@ -45,7 +45,7 @@ def paper_like(tmp_path_factory):
     shutil.copy(world / 'datasets' / 'FGR2R_embedded' / 'FGR2R_val_unseen.json', data / 'datasets' / 'FGR2R' / 'FGR2R_val_unseen.json')
     smoke = yaml.safe_load((REPO / 'configs' / 'smoke.yaml').read_text())
     sft = {**smoke['sft'], 'alignment': 'espa'}
-    for k in ('tower', 'near_goal', 'off_path'): sft.pop(k)     # embedded-world options: the pretrained tower, grid poses
+    for k in ('tower', 'near_goal', 'off_path', 'noisy_expert'): sft.pop(k, None)   # embedded-world options: the pretrained tower, grid poses
     cfg = {'profile': NAME, 'results_dir': str(d / 'results'), 'run_dir': str(d / 'run'), 'data_root': str(data),
            'dataset_roots': [str(data / 'datasets')], 'simulator': 'habitat', 'sensor': {'width': 64, 'height': 48, 'hfov_deg': 79},
            'max_episode_steps': 500, 'espa': {'encoder': {'kind': 'none'}}, 'sft': sft,
