@@ -545,12 +545,15 @@ def stage_settings(cfg: dict, module: str) -> dict:
         v = mod.get(opt, s.get(opt))
         if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
             raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
+    stop_within = mod.get('stop_within', s.get('stop_within', 0.0))
+    if isinstance(stop_within, bool) or not isinstance(stop_within, (int, float)) or stop_within < 0:
+        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.stop_within must be a distance in metres (>= 0), got {stop_within!r}")
     return {'module': module, 'template': s.get('template', 'compact'), 'alignment': s.get('alignment', 'ground-truth'),
             'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
             'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
             'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path')),
-            'stop_within': float(mod.get('stop_within', s.get('stop_within', 0.0))),
+            'stop_within': float(stop_within),
             'noisy_expert': mod.get('noisy_expert', s.get('noisy_expert'))}
 
 def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
