@@ -46,7 +46,8 @@ vision:
 # paper's Landmark-RxR supervision), compact prompts, 56x56 frames. The tower's features are computed once per frame
 # and read from runs/embedded/features/ (cache_features), so training runs only the merger and the language model.
 # Extra states: 4 near-goal poses per episode (answer: stop) and 20 off-path poses per episode for MAG and the action
-# task (answer: the expert's chunk from there). MAG's compact prompt is the interface alone, text before frames.
+# task (answer: the expert's chunk from there). MAG's compact prompt is the interface alone, text before frames, and
+# 4 frames from the latest 8 (interface.COMPACT; the released template shows 8 of the latest 40).
 # The appendix's optimiser settings; a from-scratch learning rate. The unified baseline gets as many samples as MIA and
 # MAG together (the same budget).
 sft:

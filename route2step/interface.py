@@ -107,6 +107,12 @@ class PromptTemplate:
     unified_prompt: str       # .format(instruction=...)
     think: bool = False       # MIA answers inside <think>…</think><answer>…</answer>
     text_first: bool = False  # the text before the frames, so that the current frame sits next to the answer
+    mag_window: int = 40      # MAG's frames: `mag_frames` by the schedule from the latest `mag_window`
+    mag_frames: int = 8
+
+    def mag_indices(self, n_frames: int) -> list[int]:
+        "The frames (indices into a history of `n_frames`) MAG is shown under this template."
+        return mag_frame_indices(n_frames, self.mag_window, self.mag_frames)
 
     def mia_messages(self, instruction: str, n_frames: int) -> list[dict]:
         return self._messages(self.mia_prompt.format(instruction=instruction.strip()), n_frames)
@@ -141,5 +147,5 @@ RELEASED = PromptTemplate(
     think=True)
 COMPACT = PromptTemplate('compact', 'You are an intelligent navigation robot.', mia_prompt='Instruction: {instruction}',
                          mag_prompt='Current Sub-instruction: {interface}', unified_prompt='Instruction: {instruction}', think=False,
-                         text_first=True)
+                         text_first=True, mag_window=8, mag_frames=4)
 TEMPLATES = {t.name: t for t in (RELEASED, COMPACT)}

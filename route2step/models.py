@@ -321,7 +321,7 @@ class MAG:
     def __call__(self, instruction: str, state: InterfaceState, frames: Sequence[np.ndarray], temperature: float = 0.0,
                  seed: int | None = None) -> tuple[list[int], str, list[int]]:
         frames = check_frames(frames)
-        idx = mag_frame_indices(len(frames))
+        idx = self.template.mag_indices(len(frames))
         raw = self.backend.generate(self.template.mag_messages(instruction, state, len(idx)), [frames[i] for i in idx], temperature, seed)
         return parse_action_chunk(raw), raw, idx
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from .core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, Pose, Episode, Trajectory, Alignment, angular_distance
 from .interface import (InterfaceState, NORMAL, RECOVERING, serialize_state, actions_to_text, mia_frame_indices,
-                                  mag_frame_indices, PromptTemplate, COMPACT)
+                                  PromptTemplate, COMPACT)
 
 # %% auto #0
 __all__ = ['WAYPOINT_RADIUS_M', 'WAYPOINT_ANGLE_DEG', 'GOAL_RADIUS_M', 'PRECISE_RADIUS_M', 'PRECISE_ANGLE_DEG',
@@ -226,7 +226,7 @@ def supervision_samples(records: Sequence[dict], episodes: dict, trajectories: d
                     if ro.reached_at == j: continue             # the waypoint is reached: nothing to correct here
                     chunk = expert_chunk(env, ro.pose(j), waypoint, final=final)
                     if not chunk: continue
-                    mag = {**base, 'module': 'mag', 'task': 'action', 'frames': [hist[i] for i in mag_frame_indices(n)],
+                    mag = {**base, 'module': 'mag', 'task': 'action', 'frames': [hist[i] for i in template.mag_indices(n)],
                            'target': actions_to_text(chunk), 'label': label}
                     out['DAgger'].append({**mag, 'sample_id': f"mag:dagger:{sid}", 'source': 'DAgger',
                                           'interface': serialize_state(InterfaceState(al.sub_instructions[k]))})

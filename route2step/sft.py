@@ -19,7 +19,7 @@ import numpy as np
 
 from .core import Pose, STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, Trajectory, Alignment
 from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemplate, serialize_state, parse_state,
-                                  mag_frame_indices, mia_frame_indices, actions_to_text, parse_action_chunk, ACTION_TEXT, STOP_TOKEN)
+                                  mia_frame_indices, actions_to_text, parse_action_chunk, ACTION_TEXT, STOP_TOKEN)
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from .navgrid import require
 from .vision import tower_path
@@ -73,7 +73,7 @@ def expert_samples(episodes, trajectories: dict, alignments: dict, module: str, 
                 out.append({**base, 'sample_id': f"{module}:state:{e.episode_id}:{t}", 'module': module, 'task': 'state',
                             'frames': _poses(tr, idx), 'interface': None, 'target': template.mia_answer(say) if module == 'mia' else serialize_state(say)})
             if module in ('mag', 'unified'):
-                idx = mag_frame_indices(t + 1) if module == 'mag' else uniform_frame_indices(t + 1)
+                idx = template.mag_indices(t + 1) if module == 'mag' else uniform_frame_indices(t + 1)
                 out.append({**base, 'sample_id': f"{module}:action:{e.episode_id}:{t}", 'module': module, 'task': 'action',
                             'frames': _poses(tr, idx), 'interface': serialize_state(st) if module == 'mag' else None, 'target': acts})
     return out
@@ -91,7 +91,7 @@ def _module_samples(module: str, base: dict, hist: list[dict], st: InterfaceStat
         out.append({**base, 'sample_id': f"{module}:state:{sid}", 'module': module, 'task': 'state', 'frames': [hist[i] for i in idx],
                     'interface': None, 'target': template.mia_answer(say) if module == 'mia' else serialize_state(say)})
     if module in ('mag', 'unified') and actions:
-        idx = mag_frame_indices(n) if module == 'mag' else uniform_frame_indices(n)
+        idx = template.mag_indices(n) if module == 'mag' else uniform_frame_indices(n)
         out.append({**base, 'sample_id': f"{module}:action:{sid}", 'module': module, 'task': 'action', 'frames': [hist[i] for i in idx],
                     'interface': serialize_state(st) if module == 'mag' else None, 'target': actions_to_text(actions)})
     return out
@@ -592,7 +592,7 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     from route2step.sources import load_profile_split, split_alignments, profile_frame_source
     out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
     done = out / 'history.json'
-    key = json.loads(json.dumps(st))
+    key = json.loads(json.dumps({**st, 'template_spec': asdict(TEMPLATES[st['template']])}))   # a changed template retrains
     data_key = _data_key(root, cfg, st['alignment'], st['tower'])
     if not force and done.exists() and (out / 'final' / 'config.json').exists():
         h = json.loads(done.read_text())
