@@ -110,6 +110,11 @@ class PromptTemplate:
     mag_window: int = 40      # MAG's frames: `mag_frames` by the schedule from the latest `mag_window`
     mag_frames: int = 8
 
+    def __post_init__(self):
+        if not (isinstance(self.mag_window, int) and isinstance(self.mag_frames, int) and 1 <= self.mag_frames <= self.mag_window):
+            raise ValueError(f"template {self.name!r}: MAG needs 1 <= mag_frames <= mag_window, got mag_frames={self.mag_frames!r}, "
+                             f"mag_window={self.mag_window!r}")
+
     def mag_indices(self, n_frames: int) -> list[int]:
         "The frames (indices into a history of `n_frames`) MAG is shown under this template."
         return mag_frame_indices(n_frames, self.mag_window, self.mag_frames)
