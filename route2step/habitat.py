@@ -19,9 +19,11 @@ from .sim import Observation
 __all__ = ['HABITAT_HINT', 'SENSOR', 'HabitatEnv']
 
 # %% ../nbs/16_habitat.ipynb #06dbb7ba
-HABITAT_HINT = ("habitat-sim is not installed. It has no PyPI wheel; install it with conda, e.g.\n"
-                "  conda install -c aihabitat -c conda-forge habitat-sim=0.2.4 headless\n"
-                "(see https://github.com/facebookresearch/habitat-sim#installation), then run the paper profile.")
+HABITAT_HINT = ("habitat-sim is not installed. It has no PyPI wheel, and its conda builds of 0.2.4 are for Python 3.9 only;\n"
+                "build v0.2.4 from source into this environment (README, paper profile set-up):\n"
+                "  git clone --branch v0.2.4 --recursive https://github.com/facebookresearch/habitat-sim\n"
+                "  cd habitat-sim && python setup.py install --headless --with-cuda --bullet\n"
+                "then run the paper profile.")
 
 def _habitat_sim():
     try:
@@ -90,7 +92,9 @@ class HabitatEnv:
         a, p = as_action(action), self._pose() if pose is None else pose
         if a == Action.MOVE_FORWARD:
             end = np.asarray(p.position, float) + self.cfg['forward'] * forward_vector(p.heading)
-            return Pose(np.asarray(self.sim.pathfinder.try_step(np.asarray(p.position, np.float32), end.astype(np.float32)), float), p.heading)
+            pf = self.sim.pathfinder
+            step = pf.try_step if self.cfg['sliding'] else pf.try_step_no_sliding           # as Simulator.step_filter chooses
+            return Pose(np.asarray(step(np.asarray(p.position, np.float32), end.astype(np.float32)), float), p.heading)
         if a in (Action.TURN_LEFT, Action.TURN_RIGHT):
             return Pose(p.position, p.heading + math.radians(self.cfg['turn']) * (1 if a == Action.TURN_LEFT else -1))
         return p
@@ -100,8 +104,8 @@ class HabitatEnv:
         q = st.rotation
         return Pose(np.asarray(st.position, float), heading_from_quaternion([q.x, q.y, q.z, q.w]))
 
-    def _obs(self, collided=False) -> Observation:
-        rgb = self.sim.get_sensor_observations()['rgb'][..., :3]
+    def _obs(self, collided=False, sensors: dict | None = None) -> Observation:
+        rgb = (self.sim.get_sensor_observations() if sensors is None else sensors)['rgb'][..., :3]
         return Observation(np.ascontiguousarray(rgb), self._pose(), self.t, collided)
 
     def reset(self, seed=None, options=None):
@@ -121,14 +125,14 @@ class HabitatEnv:
     def step(self, action):
         a = as_action(action)
         if self._done: raise RuntimeError("step() after the episode ended: call reset()")
-        collided = False
-        if a != Action.STOP:
-            self.sim.step({Action.MOVE_FORWARD: 'move_forward', Action.TURN_LEFT: 'turn_left', Action.TURN_RIGHT: 'turn_right'}[a])
-            collided = bool(getattr(self.sim, 'previous_step_collided', False))
+        collided, sensors = False, None
+        if a != Action.STOP:        # Simulator.step returns the frame's observations, with whether the move collided
+            sensors = self.sim.step({Action.MOVE_FORWARD: 'move_forward', Action.TURN_LEFT: 'turn_left', Action.TURN_RIGHT: 'turn_right'}[a])
+            collided = bool(sensors['collided'])
         self.t += 1
         term = a == Action.STOP; trunc = not term and self.t >= self.max_steps
         self._done = term or trunc
-        return self._obs(collided), 0.0, term, trunc, self._info(collided, term)
+        return self._obs(collided, sensors), 0.0, term, trunc, self._info(collided, term)
 
     def geodesic_distance(self, a, b) -> float:
         path = self.hs.ShortestPath(); path.requested_start = np.asarray(a, np.float32); path.requested_end = np.asarray(b, np.float32)
@@ -141,7 +145,9 @@ class HabitatEnv:
         if g is None: raise ValueError("expert_action: no goal given and the episode has none")
         r = self.expert_radius if radius is None else radius
         if r not in self._followers: self._followers[r] = self.hs.nav.GreedyGeodesicFollower(self.sim.pathfinder, self.sim.get_agent(0), goal_radius=r)
-        name = self._followers[r].next_action_along(np.asarray(g, np.float32))
+        from habitat_sim.errors import GreedyFollowerError
+        try: name = self._followers[r].next_action_along(np.asarray(g, np.float32))
+        except GreedyFollowerError: return STOP           # no path to the goal: stop, as ShortestPathFollower(stop_on_error=True)
         a = {None: STOP, 'stop': STOP, 'move_forward': 1, 'turn_left': TURN_LEFT, 'turn_right': TURN_RIGHT}[name]
         if a == STOP and goal_heading is not None:
             h = self._pose().heading
@@ -149,6 +155,7 @@ class HabitatEnv:
         return a
 
     def set_pose(self, pose: Pose) -> Observation:
+        "Put the agent at `pose` exactly (habitat-sim does not snap it to the navmesh) and render there."
         self.sim.get_agent(0).set_state(self._state(pose)); return self._obs()
 
     def close(self):

@@ -7,15 +7,20 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import ClassVar, Sequence
+
+import numpy as np
 
 from .core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT
 
 # %% auto #0
-__all__ = ['NORMAL', 'RECOVERING', 'RECOVERING_PREFIX', 'STOP_TOKEN', 'ACTION_TEXT', 'RELEASED', 'COMPACT', 'TEMPLATES',
-           'InterfaceState', 'serialize_state', 'parse_state', 'power_law_indices', 'mia_frame_indices',
-           'mag_frame_indices', 'actions_to_text', 'parse_action_chunk', 'PromptTemplate']
+__all__ = ['NORMAL', 'RECOVERING', 'RECOVERING_PREFIX', 'STOP_TOKEN', 'ACTION_TEXT', 'COMPACT', 'RECOVERING_RE',
+           'RELEASED_ACTION_KEYS', 'RELEASED', 'TEMPLATES', 'InterfaceState', 'serialize_state', 'parse_state',
+           'power_law_indices', 'mia_frame_indices', 'mag_frame_indices', 'actions_to_text', 'parse_action_chunk',
+           'PromptTemplate', 'released_sampling', 'released_mia_split', 'released_mia_indices', 'released_mag_indices',
+           'released_answer', 'parse_released_state', 'parse_released_actions', 'released_mia_view',
+           'released_mag_view', 'released_unified_view', 'query_text', 'ReleasedTemplate']
 
 # %% ../nbs/30_interface.ipynb #c019b10d
 NORMAL, RECOVERING = 'Normal', 'Recovering'
@@ -28,13 +33,15 @@ class InterfaceState:
     sub_instruction: str | None
     state: str = NORMAL
     stop: bool = False
+    verbatim: str | None = field(default=None, compare=False)   # MIA's answer as written, when a protocol hands it on unchanged
 
     def __post_init__(self):
         if self.state not in (NORMAL, RECOVERING): raise ValueError(f"execution state must be {NORMAL!r} or {RECOVERING!r}, got {self.state!r}")
-        if not self.stop and not (self.sub_instruction and self.sub_instruction.strip()): raise ValueError("an interface state needs a sub-instruction unless it is a stop")
+        if not self.stop and self.verbatim is None and not (self.sub_instruction and self.sub_instruction.strip()): raise ValueError("an interface state needs a sub-instruction unless it is a stop")
 
 def serialize_state(s: InterfaceState) -> str:
-    "The interface text: `[STOP]`, the sub-instruction, or `Recovering: ` + the sub-instruction."
+    "The interface text: `[STOP]`, the sub-instruction, or `Recovering: ` + the sub-instruction (MIA's own text when `verbatim`)."
+    if s.verbatim is not None: return s.verbatim
     if s.stop: return STOP_TOKEN
     return (RECOVERING_PREFIX if s.state == RECOVERING else '') + s.sub_instruction.strip()
 
@@ -115,9 +122,28 @@ class PromptTemplate:
             raise ValueError(f"template {self.name!r}: MAG needs 1 <= mag_frames <= mag_window, got mag_frames={self.mag_frames!r}, "
                              f"mag_window={self.mag_window!r}")
 
+    # a module's decoding limit (new tokens) under this template; a module missing here gets its backend's default
+    max_tokens: ClassVar[dict] = {}
+
+    def mia_indices(self, n_frames: int) -> list[int]:
+        "The frames (indices into a history of `n_frames`) MIA is shown under this template."
+        return mia_frame_indices(n_frames)
+
     def mag_indices(self, n_frames: int) -> list[int]:
         "The frames (indices into a history of `n_frames`) MAG is shown under this template."
         return mag_frame_indices(n_frames, self.mag_window, self.mag_frames)
+
+    def parse_mia(self, text: str | None) -> InterfaceState | None:
+        "MIA's reply as an interface state (None: unusable)."
+        return parse_state(text)
+
+    def parse_actions(self, text: str | None, max_actions: int = 3) -> list[int]:
+        "MAG's reply as an action chunk."
+        return parse_action_chunk(text, max_actions)
+
+    def parse_unified(self, text: str | None, max_actions: int = 3) -> list[int]:
+        "The unified policy's reply as an action chunk."
+        return parse_action_chunk(text, max_actions)
 
     def mia_messages(self, instruction: str, n_frames: int) -> list[dict]:
         return self._messages(self.mia_prompt.format(instruction=instruction.strip()), n_frames)
@@ -139,18 +165,147 @@ class PromptTemplate:
         images, words = [{'type': 'image'}] * n_frames, [{'type': 'text', 'text': text}]
         return [{'role': 'system', 'content': self.system}, {'role': 'user', 'content': words + images if self.text_first else images + words}]
 
-RELEASED = PromptTemplate(
-    'released', 'You are an intelligent navigation robot.',
-    mia_prompt=("You are given a navigation instruction and the frames you have observed so far, in time order. "
-                "Instruction: {instruction}\nIdentify the sub-instruction you are executing now. If you have deviated and must "
-                "recover, prefix it with 'Recovering: '. If the route is complete, answer [STOP]. Think first, then answer."),
-    mag_prompt=("You are given a navigation instruction, the current step and your recent frames, in time order. "
-                "Instruction: {instruction}\nCurrent Sub-instruction: {interface}\nOutput the next actions (at most three) from: "
-                "Move forward 25 cm, Turn left 15 degrees, Turn right 15 degrees, stop."),
-    unified_prompt=("You are given a navigation instruction and frames sampled from your history, in time order. "
-                    "Instruction: {instruction}\nOutput the next actions (at most three)."),
-    think=True)
 COMPACT = PromptTemplate('compact', 'You are an intelligent navigation robot.', mia_prompt='Instruction: {instruction}',
                          mag_prompt='Current Sub-instruction: {interface}', unified_prompt='Instruction: {instruction}', think=False,
                          text_first=True, mag_window=8, mag_frames=4)
+
+
+# %% ../nbs/30_interface.ipynb #d814c5d2
+def released_sampling(pool: int, n: int, exponent: float = 1.5) -> list[int]:
+    """`n` of `pool` indices, dense toward the end, as the released code samples them: positions `np.linspace(0, 1, n)`,
+    q = 1 − (1 − p)^1.5, `np.round` (half to even) of q·(pool − 1), duplicates dropped and refilled from the largest
+    unused indices; all of them when n ≥ pool, none when n ≤ 0."""
+    if n <= 0: return []
+    if n >= pool: return list(range(pool))
+    q = 1 - (1 - np.linspace(0, 1, n)) ** exponent
+    idx = sorted(set(np.round(q * (pool - 1)).astype(int).tolist()))
+    free = [j for j in range(pool - 1, -1, -1) if j not in idx]
+    while len(idx) < n: idx.append(free.pop(0))
+    return sorted(idx)
+
+def released_mia_split(n_frames: int, history: int = 13, recent: int = 3) -> tuple[list[int], list[int]]:
+    """(history frames, current frames) the released MIA is shown of a history of `n_frames`: the `recent` latest, and
+    up to `history` sampled from [0, n_frames − recent − 2); all frames are current while there are fewer than `recent`."""
+    if n_frames <= 0: raise ValueError(f"MIA needs at least one frame, got n_frames={n_frames}")
+    if n_frames < recent: return [], list(range(n_frames))
+    pool = list(range(max(0, n_frames - recent - 2)))
+    hist = pool if len(pool) <= history else [pool[i] for i in released_sampling(len(pool), history)]
+    return hist, list(range(n_frames - recent, n_frames))
+
+def released_mia_indices(n_frames: int, history: int = 13, recent: int = 3) -> list[int]:
+    "The released MIA's frames of a history of `n_frames`, oldest first (`released_mia_split`, history then current)."
+    h, c = released_mia_split(n_frames, history, recent)
+    return h + c
+
+def released_mag_indices(n_frames: int, window: int = 40, n: int = 8) -> list[int]:
+    "The released MAG's frames: `n` by `released_sampling` from the latest `window` frames."
+    if n_frames <= 0: raise ValueError(f"MAG needs at least one frame, got n_frames={n_frames}")
+    start = max(0, n_frames - window)
+    return [start + i for i in released_sampling(n_frames - start, n)]
+
+
+# %% ../nbs/30_interface.ipynb #fc786128
+RECOVERING_RE = re.compile(r'^\s*(?:Recovering|Recovring)\s*[:：]\s*', re.I)   # the released code's M1_RECOVERING_PREFIX_RE
+_RELEASED_LEAD_RE = re.compile(r'^(Analyze|Reasoning|Instruction|Next Instruction to Execute):\s*', re.I)
+RELEASED_ACTION_KEYS = (('move forward 25 cm', MOVE_FORWARD), ('turn left 15 degrees', TURN_LEFT),
+                        ('turn right 15 degrees', TURN_RIGHT), ('stop', STOP))
+
+def released_answer(text: str | None) -> str:
+    "The sub-instruction text the released agent reads from MIA's reply (see above)."
+    t = (text or '').strip()
+    m = re.search(r'<answer>(.*?)</answer>', t, flags=re.S | re.I)
+    if m: return m.group(1).strip()
+    return _RELEASED_LEAD_RE.sub('', re.sub(r'<think>.*?</think>', '', t, flags=re.S | re.I).strip())
+
+def parse_released_state(text: str | None) -> InterfaceState:
+    "MIA's reply read as the released agent reads it; the answer text is kept `verbatim` for MAG. Never None."
+    a = released_answer(text)
+    if STOP_TOKEN in a.upper(): return InterfaceState(None, NORMAL, True, verbatim=a)
+    m = RECOVERING_RE.match(a)
+    if m: return InterfaceState(a[m.end():].strip(), RECOVERING, verbatim=a)
+    return InterfaceState(a, NORMAL, verbatim=a)
+
+def parse_released_actions(text: str | None, max_actions: int = 3, digits: str = '01234') -> list[int]:
+    "Up to `max_actions` actions read as the released agent reads them (`digits`: the digit fallback); none is `[STOP]`."
+    if not digits or not set(digits) <= set('01234'): raise ValueError(f"digits must be some of '01234', got {digits!r}")
+    out = []
+    for piece in re.split(r'[,，\n]', text or ''):
+        p = piece.strip().lower()
+        if not p: continue
+        a = next((a for key, a in RELEASED_ACTION_KEYS if key in p), None)
+        if a is None:
+            m = re.search(rf'\b([{digits}])\b', p)
+            if m is None: continue
+            a = STOP if m.group(1) == '4' else int(m.group(1))
+        out.append(a)
+    return out[:max_actions] or [STOP]
+
+
+# %% ../nbs/30_interface.ipynb #10994678
+def _frames_line(n: int) -> str: return "Above is 1 image." if n == 1 else f"Above are {n} images."
+
+def released_mia_view(n_history: int, n_current: int) -> str:
+    "The released MIA's line about its frames (`_build_m1_desc`)."
+    head = _frames_line(n_history + n_current)
+    if n_history > 0:
+        hist = f"{n_history} image is" if n_history == 1 else f"{n_history} images are"
+        cur = f"{n_current} image is" if n_current == 1 else f"{n_current} images are"
+        return f"{head} The first {hist} the History trajectory, and the last {cur} the Current view."
+    return f"{head} It is the Current view." if n_current == 1 else f"{head} All of them are the Current view."
+
+def released_mag_view(n: int) -> str:
+    "The released MAG's line about its frames (`build_m2_prompt`)."
+    return f"{_frames_line(n)} It is the Current view." if n == 1 else f"{_frames_line(n)} They are ordered from earlier to more recent views."
+
+def released_unified_view(n: int) -> str:
+    "The released single model's line about its frames (`observation_history_description`)."
+    if n == 1: return "Above is 1 image. It is the Observation history."
+    return f"{_frames_line(n)} They form the Observation history and are ordered from earlier to more recent views."
+
+def query_text(messages: list[dict]) -> str:
+    "The user turn of a conversation as the released code writes its query: `<image>` for each frame, and the text."
+    user = [m for m in messages if m['role'] == 'user']
+    if len(user) != 1 or isinstance(user[0]['content'], str): raise ValueError("query_text needs one user turn with frames and text")
+    return ''.join('<image>' if c['type'] == 'image' else c['text'] for c in user[0]['content'])
+
+@dataclass(frozen=True)
+class ReleasedTemplate(PromptTemplate):
+    "The released checkpoints' protocol: their prompts, frame schedules, reply parsing and decoding limits (see above)."
+    max_tokens: ClassVar[dict] = {'mia': 256, 'mag': 32, 'unified': 32}
+
+    def mia_indices(self, n_frames: int) -> list[int]: return released_mia_indices(n_frames)
+
+    def mag_indices(self, n_frames: int) -> list[int]: return released_mag_indices(n_frames, self.mag_window, self.mag_frames)
+
+    def mia_messages(self, instruction: str, n_frames: int) -> list[dict]:
+        cur = min(3, n_frames)
+        return self._messages('\n' + released_mia_view(n_frames - cur, cur) + '\n' + self.mia_prompt.format(instruction=instruction), n_frames)
+
+    def mag_messages(self, instruction: str, state: InterfaceState, n_frames: int) -> list[dict]:
+        text = self.mag_prompt.format(instruction=instruction, interface=serialize_state(state))
+        return self._messages('\n' + released_mag_view(n_frames) + '\n' + text, n_frames)
+
+    def unified_messages(self, instruction: str, n_frames: int, task: str = 'action') -> list[dict]:
+        text = '\n' + released_unified_view(n_frames) + '\n' + self.unified_prompt.format(instruction=instruction)
+        return self._messages(text + (' Which sub-instruction is active now?' if task == 'state' else ''), n_frames)
+
+    def parse_mia(self, text: str | None) -> InterfaceState: return parse_released_state(text)
+
+    def parse_actions(self, text: str | None, max_actions: int = 3) -> list[int]: return parse_released_actions(text, max_actions)
+
+    def parse_unified(self, text: str | None, max_actions: int = 3) -> list[int]: return parse_released_actions(text, max_actions, '1234')
+
+_ACTIONS_TEXT = ("Available actions: 1) Move forward 25 cm, 2) Turn left 15 degrees, 3) Turn right 15 degrees, 4) stop. "
+                 "Output stop only when the entire task is completed.")
+RELEASED = ReleasedTemplate(
+    'released', 'You are an intelligent navigation robot.',
+    mia_prompt=("Global Instruction: {instruction}\nTask: Analyze the history and current view to determine the current progress "
+                "within the global instruction. Provide a structured report with the following format: <think> Current Instruction: "
+                "<instruction> | Status: <Executing/Completed> | Next Instruction: <instruction> or None </think>\n"
+                "<answer> Next Instruction to Execute </answer>"),
+    mag_prompt=("Global Instruction: {instruction}\nCurrent Sub-instruction: {interface}\nTask: Provide the next 3 actions to execute "
+                "for the current sub-instruction. " + _ACTIONS_TEXT),
+    unified_prompt="Global Instruction: {instruction}\nTask: Provide the next 3 actions to execute. " + _ACTIONS_TEXT,
+    think=True)
 TEMPLATES = {t.name: t for t in (RELEASED, COMPACT)}
+

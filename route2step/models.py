@@ -24,10 +24,11 @@ from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemp
 from .navgrid import require
 
 # %% auto #0
-__all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_SIZES', 'train_tokenizer', 'build_processor', 'tiny_vision_config',
-           'tiny_qwen_config', 'build_tiny', 'load_local', 'save_checkpoint', 'no_hf_progress_bars', 'check_frames',
-           'LocalBackend', 'ServerBackend', 'vision_tower', 'frame_digest', 'window_order', 'tower_features',
-           'cached_vision', 'expand_image_tokens', 'MIAOutput', 'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
+__all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_VOCAB_TEMPLATE_TEXT', 'TINY_SIZES', 'train_tokenizer', 'build_processor',
+           'tiny_vision_config', 'tiny_qwen_config', 'build_tiny', 'load_local', 'save_checkpoint',
+           'no_hf_progress_bars', 'check_frames', 'LocalBackend', 'ServerBackend', 'vision_tower', 'frame_digest',
+           'window_order', 'tower_features', 'cached_vision', 'expand_image_tokens', 'MIAOutput',
+           'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
 
 # %% ../nbs/31_models.ipynb #3a885a70
 QWEN_SPECIAL = ['<|endoftext|>', '<|im_start|>', '<|im_end|>', '<|vision_start|>', '<|vision_end|>', '<|image_pad|>', '<|video_pad|>']
@@ -36,6 +37,19 @@ QWEN_CHAT_TEMPLATE = ("{% for message in messages %}<|im_start|>{{ message['role
                       "<|vision_start|><|image_pad|><|vision_end|>{% elif content['type'] == 'text' %}{{ content['text'] }}{% endif %}"
                       "{% endfor %}<|im_end|>\n{% endif %}{% endfor %}{% if add_generation_prompt %}<|im_start|>assistant\n{% endif %}")
 
+# the template text the tiny vocabulary has been trained on beside COMPACT's (see below); kept as it was so that the
+# embedded vocabulary does not move when RELEASED, which no tiny model is trained with, follows the released code
+TINY_VOCAB_TEMPLATE_TEXT = (
+    'You are given a navigation instruction and the frames you have observed so far, in time order. '
+    'Instruction: {instruction}\nIdentify the sub-instruction you are executing now. If you have deviated '
+    "and must recover, prefix it with 'Recovering: '. If the route is complete, answer [STOP]. Think "
+    'first, then answer.You are given a navigation instruction, the current step and your recent frames, '
+    'in time order. Instruction: {instruction}\nCurrent Sub-instruction: {interface}\nOutput the next '
+    'actions (at most three) from: Move forward 25 cm, Turn left 15 degrees, Turn right 15 degrees, '
+    'stop.You are given a navigation instruction and frames sampled from your history, in time order. '
+    'Instruction: {instruction}\nOutput the next actions (at most three).'
+)
+
 def train_tokenizer(texts: Sequence[str], vocab_size: int = 1200):
     """A byte-level BPE trained on `texts` (plus the interface's fixed texts), as a Qwen2Tokenizer with Qwen's special
     tokens; each of the four action texts (`Move forward 25 cm`, ...) is one added token."""
@@ -43,7 +57,7 @@ def train_tokenizer(texts: Sequence[str], vocab_size: int = 1200):
     from tokenizers import Tokenizer, AddedToken, models as tm, trainers, pre_tokenizers, decoders
     from transformers import Qwen2Tokenizer
     fixed = [actions_to_text([a, b, c]) for a in (1, 2, 3) for b in (1, 2, 3) for c in (1, 2, 3, 0)] + [
-        t.system for t in TEMPLATES.values()] + [t.mia_prompt + t.mag_prompt + t.unified_prompt for t in TEMPLATES.values()] + [
+        t.system for t in (RELEASED, COMPACT)] + [TINY_VOCAB_TEMPLATE_TEXT, COMPACT.mia_prompt + COMPACT.mag_prompt + COMPACT.unified_prompt] + [
         'Recovering: ', '[STOP]', '<think></think><answer></answer>']
     corpus = list(texts) + fixed * 20
     tk = Tokenizer(tm.BPE())
@@ -212,13 +226,14 @@ class LocalBackend:
         return self.processor.tokenizer.decode(out[0, inp['input_ids'].shape[1]:], skip_special_tokens=True)
 
 class ServerBackend:
-    "An OpenAI-compatible vision chat server (e.g. vLLM serving a checkpoint); frames go as JPEG data URLs."
+    """An OpenAI-compatible vision chat server (e.g. vLLM serving a checkpoint); frames go as JPEG data URLs (4:2:0, not
+    optimised, baseline, as the released code writes them) and each text part is stripped, as its `predict_openai` does."""
     def __init__(self, endpoint, max_new_tokens: int = 128, jpeg_quality: int = 90):
         self.endpoint, self.max_new_tokens, self.q = endpoint, max_new_tokens, jpeg_quality
 
     def _url(self, frame):
         from PIL import Image
-        buf = io.BytesIO(); Image.fromarray(frame).save(buf, format='JPEG', quality=self.q)
+        buf = io.BytesIO(); Image.fromarray(frame).save(buf, format='JPEG', quality=self.q, subsampling=2, optimize=False, progressive=False)
         return 'data:image/jpeg;base64,' + base64.b64encode(buf.getvalue()).decode()
 
     def generate(self, messages, frames, temperature: float = 0.0, seed: int | None = None, max_new_tokens: int | None = None) -> str:
@@ -228,7 +243,7 @@ class ServerBackend:
         for m in messages:
             if isinstance(m['content'], str): msgs.append(m); continue
             msgs.append({'role': m['role'], 'content': [{'type': 'image_url', 'image_url': {'url': self._url(next(frames))}} if c['type'] == 'image'
-                                                        else c for c in m['content']]})
+                                                        else {**c, 'text': c['text'].strip()} for c in m['content']]})
         return chat_text(self.endpoint, msgs, temperature=temperature, max_tokens=max_new_tokens or self.max_new_tokens, seed=seed)
 
 # %% ../nbs/31_models.ipynb #826eb326
@@ -304,15 +319,21 @@ def uniform_frame_indices(n_frames: int, n: int = 8) -> list[int]:
     if n_frames <= n: return list(range(n_frames))
     return sorted({int(round(i * (n_frames - 1) / (n - 1))) for i in range(n)})
 
+def _limit(template: PromptTemplate, module: str) -> dict:
+    "The template's decoding limit for `module` as a backend keyword (none: the backend's own default)."
+    n = template.max_tokens.get(module)
+    return {} if n is None else {'max_new_tokens': n}
+
 class MIA:
     "Instruction Analysis Module: which sub-instruction is active, and whether execution is Normal or Recovering."
     def __init__(self, backend, template: PromptTemplate = RELEASED):
         self.backend, self.template = backend, template
     def __call__(self, instruction: str, frames: Sequence[np.ndarray], temperature: float = 0.0, seed: int | None = None) -> MIAOutput:
         frames = check_frames(frames)
-        idx = mia_frame_indices(len(frames))
-        raw = self.backend.generate(self.template.mia_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed)
-        return MIAOutput(parse_state(raw), raw, idx)
+        idx = self.template.mia_indices(len(frames))
+        raw = self.backend.generate(self.template.mia_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed,
+                                    **_limit(self.template, 'mia'))
+        return MIAOutput(self.template.parse_mia(raw), raw, idx)
 
 class MAG:
     "Action Generation Module: up to three primitive actions that execute the interface's step from recent frames."
@@ -322,8 +343,9 @@ class MAG:
                  seed: int | None = None) -> tuple[list[int], str, list[int]]:
         frames = check_frames(frames)
         idx = self.template.mag_indices(len(frames))
-        raw = self.backend.generate(self.template.mag_messages(instruction, state, len(idx)), [frames[i] for i in idx], temperature, seed)
-        return parse_action_chunk(raw), raw, idx
+        raw = self.backend.generate(self.template.mag_messages(instruction, state, len(idx)), [frames[i] for i in idx], temperature, seed,
+                                    **_limit(self.template, 'mag'))
+        return self.template.parse_actions(raw), raw, idx
 
 class UnifiedPolicy:
     "The single-model baseline: instruction + 8 uniformly sampled frames → action chunk (no explicit interface)."
@@ -332,5 +354,6 @@ class UnifiedPolicy:
     def __call__(self, instruction: str, frames: Sequence[np.ndarray], temperature: float = 0.0, seed: int | None = None):
         frames = check_frames(frames)
         idx = uniform_frame_indices(len(frames))
-        raw = self.backend.generate(self.template.unified_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed)
-        return parse_action_chunk(raw), raw, idx
+        raw = self.backend.generate(self.template.unified_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed,
+                                    **_limit(self.template, 'unified'))
+        return self.template.parse_unified(raw), raw, idx

@@ -14,10 +14,11 @@ from pathlib import Path
 from typing import Sequence
 
 # %% auto #0
-__all__ = ['VARIANTS', 'CHECKPOINTS', 'VARIANT_KEYS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed', 'finetune_samples',
-           'variant_settings', 'pick_episodes', 'make_mag_policy', 'make_variant_agent', 'collect_rollouts',
-           'train_checkpoint', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
-           'supervision_used', 'variant_table', 'ordering']
+__all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
+           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
+           'make_variant_agent', 'collect_rollouts', 'train_checkpoint', 'evaluate_variant', 'evaluate_true_progress',
+           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'released_models_dir',
+           'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -42,6 +43,8 @@ VARIANTS = {v.name: v for v in [
     Variant('fixed_normal', 'State-conditioned MAG, m_t fixed to Normal', 'mia+S', 'mag+A', fixed_normal=True, tables=('execution_state',)),
     Variant('unified', 'Unified baseline (all supervision)', None, None, unified='unified+SG', tables=('baseline',)),
 ]}
+
+RELEASED_METHOD = 'released'   # the paper's released MIA and MAG under their own protocol (see below), not a variant
 
 # which sample sets fine-tune each correction checkpoint: (base checkpoint, rollout sample sets)
 CHECKPOINTS = {'mia+S': ('mia', ('D_S',)), 'mag+A': ('mag', ('D_A',)), 'mag+A_implicit': ('mag', ('D_A_implicit',)),
@@ -84,7 +87,7 @@ def variant_settings(cfg: dict) -> dict:
     bad += [f"finetune.{k}" for k in (v.get('finetune') or {}) if k not in TrainConfig.__dataclass_fields__]
     if bad: raise ValueError(f"{where}: unknown field(s) under 'variants:': {', '.join(bad)}")
     names = list(v.get('names') or VARIANTS)
-    unknown = [n for n in names if n not in VARIANTS]
+    unknown = [n for n in names if n not in VARIANTS and n != RELEASED_METHOD]
     if unknown: raise ValueError(f"{where}: variants.names has unknown variant(s) {unknown}; known: {', '.join(VARIANTS)}")
     return {'rollout_episodes': v.get('rollout_episodes', 80), 'rollouts': dict(v.get('rollouts') or {}),
             'finetune': dict(v.get('finetune') or {}), 'replay': v.get('replay', 1.0), 'eval_episodes': v.get('eval_episodes'),
@@ -214,7 +217,8 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     from route2step.evaluate import evaluate
     from route2step.sources import load_profile_split
     P, V = _paths(root, cfg), variant_settings(cfg)
-    if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}")
+    if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress)
+    if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
     s = cfg.get('sft') or {}
     sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
@@ -249,6 +253,52 @@ def make_true_progress_agent(checkpoint, alignments: dict, trajectories: dict, t
     "The `TrueProgressAgent` over the MAG at `checkpoint` (see `evaluate_true_progress`)."
     from route2step.agent import TrueProgressAgent
     return TrueProgressAgent(make_mag_policy(checkpoint, template, cache_features), alignments, trajectories, reach_m=reach_m)
+
+# %% ../nbs/43_variants.ipynb #3ee5e917
+RELEASED_FOLDERS = {'mia': 'Route2Step-MIA-3B', 'mag': 'Route2Step-MAG-3B'}   # as data_manifests/route2step_checkpoints.yaml lists them
+
+def released_backend(module: str, models_dir, url: str | None = None, served_model: str | None = None):
+    "The backend of the released `module` ('mia' or 'mag'): a vLLM server at `url` (…/v1), else its local folder."
+    from route2step.models import LocalBackend, ServerBackend
+    from route2step.llm import Endpoint
+    if module not in RELEASED_FOLDERS: raise ValueError(f"released module must be one of {', '.join(RELEASED_FOLDERS)}, got {module!r}")
+    if url: return ServerBackend(Endpoint(url.rstrip('/'), served_model or {'mia': 'm1', 'mag': 'm2'}[module], timeout_s=120.0), jpeg_quality=95)
+    folder = Path(models_dir) / RELEASED_FOLDERS[module]
+    if not (folder / 'config.json').exists():
+        raise FileNotFoundError(f"released {module.upper()} checkpoint: {folder} is missing (see data_manifests/route2step_checkpoints.yaml "
+                                f"for where to get it, or set ROUTE2STEP_{module.upper()}_URL to a vLLM server of it)")
+    return LocalBackend.from_path(folder)
+
+def make_released_agent(models_dir, mia_url: str | None = None, mag_url: str | None = None, mia_model: str | None = None,
+                        mag_model: str | None = None):
+    "Route2Step over the released MIA and MAG, under the released protocol (`interface.RELEASED`)."
+    from route2step.models import MIA, MAG
+    from route2step.interface import RELEASED
+    from route2step.agent import Route2StepAgent
+    return Route2StepAgent(MIA(released_backend('mia', models_dir, mia_url, mia_model), RELEASED),
+                           MAG(released_backend('mag', models_dir, mag_url, mag_model), RELEASED))
+
+def released_models_dir(root, cfg: dict) -> Path:
+    "Where a profile keeps the released checkpoints: `<data_root>/models`."
+    where = cfg.get('_path') or cfg.get('profile')
+    if not cfg.get('data_root'): raise ValueError(f"{where}: the released checkpoints need the profile's 'data_root' (they live in <data_root>/models)")
+    d = Path(cfg['data_root'])
+    return (d if d.is_absolute() else Path(root) / d) / 'models'
+
+def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None, progress: bool = True) -> list[dict]:
+    "The released checkpoints on the profile's evaluation episodes; records in runs/<profile>/eval/released.jsonl."
+    import os
+    from route2step.evaluate import evaluate
+    from route2step.sources import load_profile_split
+    P, V = _paths(root, cfg), variant_settings(cfg)
+    env = {k: os.environ.get(f'ROUTE2STEP_{k.upper()}') for k in ('mia_url', 'mag_url', 'mia_model', 'mag_model')}
+    make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env)
+    del_check = make_agent()                              # a missing checkpoint fails here, before any worker starts
+    del del_check
+    eps = pick_episodes(load_profile_split(root, cfg, V['eval_split']).episodes, V['eval_episodes'])
+    return evaluate(_env_factory(P), make_agent, eps, P['eval'] / f'{RELEASED_METHOD}.jsonl', shard=shard, workers=workers or V['workers'],
+                    max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD)
+
 
 # %% ../nbs/43_variants.ipynb #63001c97
 def supervision_used(variant: str, account: dict) -> dict:

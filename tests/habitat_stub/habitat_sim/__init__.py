@@ -10,7 +10,7 @@ from route2step.core import Pose, heading_from_quaternion, quaternion_from_headi
 from route2step.embedded import EmbeddedEnv
 from route2step import navgrid as ng
 
-from . import agent, nav, utils  # noqa: F401  (hs.agent.*, hs.nav.*, habitat_sim.utils.common)
+from . import agent, errors, nav, utils  # noqa: F401  (hs.agent.*, hs.errors.*, hs.nav.*, habitat_sim.utils.common)
 from .utils.common import quat_from_coeffs  # noqa: F401
 
 STAND_IN = True
@@ -55,13 +55,19 @@ class PathFinder:
         path.geodesic_distance = d
         return math.isfinite(d)
 
-    def try_step(self, start, end):
+    def try_step(self, start, end): return self._step(start, end)
+
+    def _step(self, start, end):
         start, end = np.asarray(start, float), np.asarray(end, float)
         v = end - start
         dist = float(math.hypot(v[0], v[2]))
         if dist == 0: return start.astype(np.float32)
         p, _ = ng.move(self._sim._env.grid, start, math.atan2(-v[0], -v[2]), dist)
         return np.asarray(p, np.float32)
+
+    def try_step_no_sliding(self, start, end):
+        # the embedded grid's move stops at the obstacle and never slides, so both are the same here
+        return self._step(start, end)
 
 
 def _heading(rotation) -> float:
@@ -84,7 +90,6 @@ class Simulator:
         self._agent_cfg = cfg.agents[0]
         self._agent = agent.Agent(self)
         self.pathfinder = PathFinder(self)
-        self.previous_step_collided = False
         self._env.pose = Pose(self._env.grid.positions[0], 0.0)
 
     def get_agent(self, i: int = 0):
@@ -104,8 +109,9 @@ class Simulator:
         elif name in ('turn_left', 'turn_right'):
             e.pose = Pose(e.pose.position, e.pose.heading + math.radians(amount) * (1 if name == 'turn_left' else -1))
         else: raise KeyError(action)
-        self.previous_step_collided = bool(collided)
-        return self.get_sensor_observations()
+        obs = self.get_sensor_observations()
+        obs['collided'] = bool(collided)      # as habitat-sim's Simulator.step: the flag is in the returned observations
+        return obs
 
     def get_sensor_observations(self):
         rgb = self._env.render()

@@ -23,8 +23,8 @@ class Agent:
     def set_state(self, state):
         from route2step.core import Pose
         from habitat_sim import _heading
-        e = self._sim._env
-        e.pose = e._on_floor(Pose(np.asarray(state.position, float), _heading(state.rotation)), 'set_state')
+        # habitat-sim translates the agent to the position as given, without snapping it to the navmesh
+        self._sim._env.pose = Pose(np.asarray(state.position, float), _heading(state.rotation))
 
     def get_state(self):
         from route2step.core import quaternion_from_heading

@@ -8,5 +8,10 @@ class GreedyGeodesicFollower:
         self.keys = {0: stop_key, 1: forward_key or 'move_forward', 2: left_key or 'turn_left', 3: right_key or 'turn_right'}
 
     def next_action_along(self, goal_pos):
+        import math
+        from route2step import navgrid as ng
+        from habitat_sim.errors import GreedyFollowerError
         e = self.pathfinder._sim._env
+        # like habitat-sim's planner, which returns GreedyFollowerCodes.ERROR when it finds no path
+        if not math.isfinite(ng.geodesic_distance(e.grid, e.pose.position, np.asarray(goal_pos, float))): raise GreedyFollowerError()
         return self.keys[int(e.expert_action(np.asarray(goal_pos, float), radius=self.goal_radius))]
