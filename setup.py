@@ -35,6 +35,7 @@ extras = {
     'espa': ['numba>=0.60'],
     'deploy': ['fastapi>=0.110', 'uvicorn>=0.29', 'httpx>=0.27', 'pillow>=10'],
     'robot': ['pyrealsense2>=2.55', 'httpx>=0.27', 'pillow>=10'],
+    'vlnce': ['fastdtw==0.3.4'],        # metrics.vlnce_ndtw(..., dtw='fastdtw'): VLN-CE's default DTW
 }
 extras['all'] = sorted({r for k, v in extras.items() if k != 'robot' for r in v})   # robot: hardware SDKs, not for 'all'
 

@@ -18,9 +18,9 @@ import numpy as np
 
 # %% auto #0
 __all__ = ['STOP', 'MOVE_FORWARD', 'TURN_LEFT', 'TURN_RIGHT', 'FORWARD_STEP_M', 'TURN_ANGLE_DEG', 'MAX_EPISODE_STEPS',
-           'SUCCESS_DISTANCE_M', 'Action', 'as_action', 'wrap_angle', 'angular_distance', 'heading_from_quaternion',
-           'quaternion_from_heading', 'forward_vector', 'Pose', 'Episode', 'Trajectory', 'rollout_poses', 'Alignment',
-           'semantic_waypoints', 'atomic_write', 'cpu_threads']
+           'SUCCESS_DISTANCE_M', 'Action', 'succeeded', 'as_action', 'wrap_angle', 'angular_distance',
+           'heading_from_quaternion', 'quaternion_from_heading', 'forward_vector', 'Pose', 'Episode', 'Trajectory',
+           'rollout_poses', 'Alignment', 'semantic_waypoints', 'atomic_write', 'cpu_threads']
 
 # %% ../nbs/00_core.ipynb #d9411469
 class Action(IntEnum):
@@ -35,6 +35,10 @@ FORWARD_STEP_M: float = 0.25      # metres per MOVE_FORWARD
 TURN_ANGLE_DEG: float = 15.0      # degrees per TURN_LEFT / TURN_RIGHT
 MAX_EPISODE_STEPS: int = 500      # evaluation step limit
 SUCCESS_DISTANCE_M: float = 3.0   # success radius (geodesic distance to goal)
+
+def succeeded(distance_to_goal: float, called_stop: bool, radius: float = SUCCESS_DISTANCE_M) -> bool:
+    "VLN-CE's success rule, the one rule of this package: the agent called STOP strictly closer than `radius` to the goal."
+    return bool(called_stop) and float(distance_to_goal) < radius
 
 def as_action(value: Any) -> Action:
     "Coerce `value` (an `Action`, an int id or a name such as `'TURN_LEFT'`) to an `Action`, or raise."
@@ -126,9 +130,9 @@ class Episode:
     scene_id: str
     start_position: np.ndarray
     start_rotation: tuple[float, float, float, float]
-    goal_position: np.ndarray
+    goal_position: np.ndarray | None      # None in a test split (no `goals`)
     instruction_text: str
-    reference_path: np.ndarray
+    reference_path: np.ndarray | None     # None in a test split (no `reference_path`)
     goal_radius: float = SUCCESS_DISTANCE_M
     trajectory_id: str | None = None
     geodesic_distance: float | None = None
@@ -137,6 +141,7 @@ class Episode:
     info: dict = field(default_factory=dict)
     instruction_extra: dict = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
+    gt_locations: np.ndarray | None = field(default=None, compare=False, repr=False)   # the gt file's `locations` (see `data.load_split`)
 
     def __post_init__(self):
         eid = self.episode_id
@@ -150,13 +155,16 @@ class Episode:
         try: heading_from_quaternion(q)
         except ValueError as e: raise ValueError(f"{where}: start_rotation: {e}") from None
         object.__setattr__(self, 'start_rotation', tuple(float(v) for v in q))
-        object.__setattr__(self, 'goal_position', _finite_vector(self.goal_position, f"{where}: goal position"))
+        if self.goal_position is not None:
+            object.__setattr__(self, 'goal_position', _finite_vector(self.goal_position, f"{where}: goal position"))
         if not isinstance(self.instruction_text, str) or not self.instruction_text.strip():
             raise ValueError(f"{where}: instruction_text is empty")
-        ref = np.asarray(self.reference_path, dtype=float)
-        if ref.ndim != 2 or ref.shape[1] != 3 or len(ref) < 1: raise ValueError(f"{where}: reference_path must be a list of [x, y, z] points, got shape {ref.shape}")
-        if not np.all(np.isfinite(ref)): raise ValueError(f"{where}: reference_path has non-finite values")
-        object.__setattr__(self, 'reference_path', ref)
+        for name in ('reference_path', 'gt_locations'):
+            if getattr(self, name) is None: continue
+            ref = np.asarray(getattr(self, name), dtype=float)
+            if ref.ndim != 2 or ref.shape[1] != 3 or len(ref) < 1: raise ValueError(f"{where}: {name} must be a list of [x, y, z] points, got shape {ref.shape}")
+            if not np.all(np.isfinite(ref)): raise ValueError(f"{where}: {name} has non-finite values")
+            object.__setattr__(self, name, ref)
         r = float(self.goal_radius)
         if not (math.isfinite(r) and r > 0): raise ValueError(f"{where}: goal radius must be positive, got {self.goal_radius!r}")
         object.__setattr__(self, 'goal_radius', r)
@@ -166,6 +174,11 @@ class Episode:
             g = float(self.geodesic_distance)
             if math.isnan(g) or g < 0: raise ValueError(f"{where}: info.geodesic_distance must be >= 0 (or inf), got {self.geodesic_distance!r}")
             object.__setattr__(self, 'geodesic_distance', g)
+
+    @property
+    def has_goal(self) -> bool:
+        "False for a test-split episode (no goal, no reference path): it can be run, not scored."
+        return self.goal_position is not None
 
     @property
     def start_heading(self) -> float:
@@ -183,7 +196,7 @@ class Episode:
 
     def __eq__(self, other):
         if not isinstance(other, Episode): return NotImplemented
-        return all(_field_equal(getattr(self, f), getattr(other, f)) for f in self.__dataclass_fields__)
+        return all(_field_equal(getattr(self, k), getattr(other, k)) for k, f in self.__dataclass_fields__.items() if f.compare)
 
     __hash__ = None
 

@@ -24,7 +24,7 @@ from .core import (Alignment, Episode, Trajectory, MOVE_FORWARD, STOP, TURN_LEFT
 __all__ = ['DataError', 'read_json', 'write_json', 'episode_from_record', 'episode_to_record', 'EpisodeSet', 'read_episodes',
            'write_episodes', 'GroundTruth', 'gt_from_record', 'read_gt', 'gt_to_record', 'write_gt',
            'gt_from_trajectory', 'reconstruct_trajectory', 'Split', 'gt_path_for', 'load_split', 'SubPathAnnotation',
-           'read_fgr2r', 'read_landmark_rxr', 'JoinResult', 'join_annotations']
+           'Annotations', 'read_fgr2r', 'read_landmark_rxr', 'JoinResult', 'join_annotations']
 
 # %% ../nbs/01_data.ipynb #fbfbcbda
 class DataError(ValueError):
@@ -67,12 +67,15 @@ def episode_from_record(rec: Mapping, path: str | os.PathLike = '<memory>', inde
     if not isinstance(rec, Mapping): raise DataError(f"{path}: episode #{index} is not a JSON object")
     eid = rec.get('episode_id')
     label = f"episode {eid}" if eid is not None else f"episode #{index}"
-    for key in ('episode_id', 'scene_id', 'start_position', 'start_rotation', 'goals', 'instruction', 'reference_path'):
+    for key in ('episode_id', 'scene_id', 'start_position', 'start_rotation', 'instruction'):
         if key not in rec: raise DataError(f"{_where(path, label, key)} is missing")
+    test = 'goals' not in rec and 'reference_path' not in rec          # a test-split record: no goal to score against
+    for key in ('goals', 'reference_path'):
+        if not test and key not in rec: raise DataError(f"{_where(path, label, key)} is missing (only a test-split record has neither goals nor reference_path)")
     instr = rec['instruction']
     if not isinstance(instr, Mapping) or 'instruction_text' not in instr:
         raise DataError(f"{_where(path, label, 'instruction.instruction_text')} is missing")
-    goals = rec['goals']
+    goals = [{'position': None}] if test else rec['goals']
     if not isinstance(goals, list) or not goals or not isinstance(goals[0], Mapping) or 'position' not in goals[0]:
         raise DataError(f"{_where(path, label, 'goals')} must be a non-empty list of {{position, radius}}")
     info = rec.get('info') or {}
@@ -84,12 +87,13 @@ def episode_from_record(rec: Mapping, path: str | os.PathLike = '<memory>', inde
         return Episode(
             episode_id=eid, scene_id=rec['scene_id'], start_position=rec['start_position'], start_rotation=q,
             goal_position=goals[0]['position'], goal_radius=goals[0].get('radius', SUCCESS_DISTANCE_M),
-            instruction_text=instr['instruction_text'], reference_path=rec['reference_path'],
+            instruction_text=instr['instruction_text'], reference_path=rec.get('reference_path'),
             trajectory_id=rec.get('trajectory_id'), geodesic_distance=info.get('geodesic_distance'),
             instruction_id=instr.get('instruction_id'), language=instr.get('language'),
             info={k: v for k, v in info.items() if k != 'geodesic_distance'},
             instruction_extra={k: v for k, v in instr.items() if k not in _INSTRUCTION_KEYS},
-            extra={k: v for k, v in rec.items() if k not in _EPISODE_KEYS} | ({'_more_goals': goals[1:]} if len(goals) > 1 else {}),
+            extra={k: v for k, v in rec.items() if k not in _EPISODE_KEYS} | ({'_more_goals': goals[1:]} if len(goals) > 1 else {})
+                  | ({} if 'info' in rec else {'_no_info': True}),
         )
     except (ValueError, TypeError) as e:
         msg = str(e)
@@ -101,6 +105,7 @@ def episode_to_record(ep: Episode) -> dict:
     extra = dict(ep.extra)
     more_goals = extra.pop('_more_goals', [])
     id_type = extra.pop('_id_types', {})
+    no_info = extra.pop('_no_info', False)
     info = dict(ep.info)
     if ep.geodesic_distance is not None: info['geodesic_distance'] = ep.geodesic_distance
     instr = {'instruction_text': ep.instruction_text}
@@ -114,11 +119,13 @@ def episode_to_record(ep: Episode) -> dict:
         'start_position': [float(v) for v in ep.start_position],
         'start_rotation': [float(v) for v in ep.start_rotation],
         'info': info,
-        'goals': [{'position': [float(v) for v in ep.goal_position], 'radius': ep.goal_radius}] + list(more_goals),
+        'goals': [{'position': [float(v) for v in ep.goal_position], 'radius': ep.goal_radius}] + list(more_goals) if ep.has_goal else None,
         'instruction': instr,
-        'reference_path': ep.reference_path.tolist(),
+        'reference_path': ep.reference_path.tolist() if ep.reference_path is not None else None,
     }
     if ep.trajectory_id is None: del rec['trajectory_id']
+    if not ep.has_goal: del rec['goals'], rec['reference_path']
+    if no_info and not info: del rec['info']
     rec.update(extra)
     return rec
 
@@ -244,6 +251,11 @@ class Split:
     trajectories: dict[str, Trajectory]
     missing_gt: list[str]
 
+    @property
+    def is_test(self) -> bool:
+        "A split without goals (R2R-CE test): episodes to run for a submission, nothing to score."
+        return len(self.episodes) > 0 and not any(e.has_goal for e in self.episodes)
+
 def gt_path_for(episodes_path: str | os.PathLike) -> Path:
     "The VLN-CE naming convention: `val_unseen.json.gz` ↔ `val_unseen_gt.json.gz`."
     p = Path(episodes_path)
@@ -252,16 +264,20 @@ def gt_path_for(episodes_path: str | os.PathLike) -> Path:
 
 def load_split(episodes_path: str | os.PathLike, gt_path: str | os.PathLike | None = None) -> Split:
     "Read an episodes file and its gt (default: the `_gt.json.gz` beside it) and rebuild every trajectory."
+    import dataclasses
     eps = read_episodes(episodes_path)
     gt_path = Path(gt_path) if gt_path is not None else gt_path_for(episodes_path)
+    if len(eps) and not any(e.has_goal for e in eps) and not gt_path.exists():
+        return Split(eps, {}, {}, [e.episode_id for e in eps])          # a test split: run it, nothing to score
     gts = read_gt(gt_path)
-    trajs, missing = {}, []
+    trajs, missing, with_gt = {}, [], []
     for e in eps:
         g = gts.get(e.episode_id)
-        if g is None: missing.append(e.episode_id); continue
+        if g is None: missing.append(e.episode_id); with_gt.append(e); continue
         try: trajs[e.episode_id] = reconstruct_trajectory(e, g)
         except ValueError as err: raise DataError(f"{gt_path}: {err}") from None
-    return Split(eps, gts, trajs, missing)
+        with_gt.append(dataclasses.replace(e, gt_locations=g.locations))
+    return Split(EpisodeSet(with_gt, eps.extra, eps.path), gts, trajs, missing)
 
 # %% ../nbs/01_data.ipynb #aeb47ad5
 @dataclass(frozen=True)
@@ -292,15 +308,36 @@ def _check_chunks(chunks, n_subs, n_vp, where) -> tuple[tuple[int, int], ...]:
         out.append((a, b))
     return tuple(out)
 
-def read_fgr2r(path: str | os.PathLike) -> list[SubPathAnnotation]:
-    "Read an FG-R2R file: one `SubPathAnnotation` per (path, instruction)."
+class Annotations(list):
+    "The annotations read from one file (a list), with the records skipped as inconsistent: `skipped = [(record, reason)]`."
+    def __init__(self, items=(), skipped=(), path=None):
+        super().__init__(items); self.skipped, self.path = list(skipped), path
+
+def _skip_or_refuse(path, skipped, strict: bool, what: str = 'record'):
+    "Refuse (strict) or warn once about the inconsistent records, naming each with its reason."
+    if not skipped: return
+    listing = '; '.join(f"{k}: {why}" for k, why in skipped[:10]) + (f"; ... ({len(skipped) - 10} more)" if len(skipped) > 10 else '')
+    if strict: raise DataError(f"{path}: {len(skipped)} inconsistent {what}(s) (strict mode refuses the file): {listing}")
+    import warnings
+    warnings.warn(f"{path}: skipped {len(skipped)} inconsistent {what}(s), the rest is read: {listing}", stacklevel=3)
+
+def read_fgr2r(path: str | os.PathLike, *, strict: bool = False) -> Annotations:
+    """Read an FG-R2R file: one `SubPathAnnotation` per (path, instruction).
+
+    A path whose `instructions`, `new_instructions` and `chunk_view` disagree in length is skipped with a warning (the
+    published val_seen file has one, path 757), listed in `.skipped`; `strict=True` refuses the file instead."""
     path = Path(path)
     data = read_json(path)
     if not isinstance(data, list): raise DataError(f"{path}: expected a JSON list of paths")
-    out = []
+    if data and all(isinstance(r, Mapping) and 'chunk_view' not in r for r in data):
+        raise DataError(f"{path}: no record has 'chunk_view', the sub-paths (viewpoint ranges) of the sub-instructions. "
+                        "FG-R2R's test split publishes sub-instructions without sub-paths; only train, val_seen and val_unseen "
+                        "can be mapped onto trajectories")
+    out, skipped = [], []
     for i, rec in enumerate(data):
         pid = rec.get('path_id') if isinstance(rec, Mapping) else None
         label = f"path {pid}" if pid is not None else f"path #{i}"
+        if not isinstance(rec, Mapping): raise DataError(f"{path}: {label} is not a JSON object")
         for key in ('path_id', 'path', 'instructions', 'new_instructions', 'chunk_view'):
             if key not in rec: raise DataError(f"{_where(path, label, key)} is missing")
         raw = rec['new_instructions']
@@ -308,7 +345,7 @@ def read_fgr2r(path: str | os.PathLike) -> list[SubPathAnnotation]:
         except (ValueError, SyntaxError) as e: raise DataError(f"{_where(path, label, 'new_instructions')} is not a Python-literal list ({e.__class__.__name__})") from None
         instrs, chunks = rec['instructions'], rec['chunk_view']
         if not (len(subs) == len(instrs) == len(chunks)):
-            raise DataError(f"{path}: {label}: {len(instrs)} instructions, {len(subs)} new_instructions, {len(chunks)} chunk_view entries")
+            skipped.append((label, f"{len(instrs)} instructions, {len(subs)} new_instructions, {len(chunks)} chunk_view entries")); continue
         n_vp = len(rec['path'])
         for j, (text, sub_list, ch) in enumerate(zip(instrs, subs, chunks)):
             where = f"{path}: {label} instruction {j}"
@@ -316,7 +353,8 @@ def read_fgr2r(path: str | os.PathLike) -> list[SubPathAnnotation]:
             if not texts or not all(t.strip() for t in texts): raise DataError(f"{where}: field 'new_instructions' has an empty sub-instruction")
             out.append(SubPathAnnotation('fgr2r', str(pid), j, text, texts, _check_chunks(ch, len(texts), n_vp, where),
                                          rec.get('scan'), n_vp))
-    return out
+    _skip_or_refuse(path, skipped, strict, 'path')
+    return Annotations(out, skipped, path)
 
 def read_landmark_rxr(path: str | os.PathLike) -> list[SubPathAnnotation]:
     "Read Landmark-RxR (a JSON list or JSON lines of records with `instruction_id`, `path`, `sub_paths`, `sub_instructions`)."

@@ -5,6 +5,7 @@
 # %% ../nbs/41_evaluate.ipynb #bb3db98e
 from __future__ import annotations
 
+import inspect
 import math
 import os
 import time
@@ -16,19 +17,28 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .core import STOP, MAX_EPISODE_STEPS, Episode
-from .metrics import episode_metrics
+from .metrics import episode_metrics, path_length
 from .results import RecordStore, read_records
 
 # %% auto #0
 __all__ = ['run_episode', 'GTReplayAgent', 'ForwardAgent', 'shard_episodes', 'default_shard', 'part_paths', 'evaluate',
-           'step_states', 'draw_replay']
+           'submission_entries', 'write_submission', 'step_states', 'draw_replay']
 
 # %% ../nbs/41_evaluate.ipynb #27a70203
+def _takes_episode(method) -> bool:
+    "Whether `agent.reset` accepts the `episode` keyword (decided from its signature, never by catching a TypeError)."
+    try: ps = inspect.signature(method).parameters.values()
+    except (TypeError, ValueError): return False
+    return any(p.name == 'episode' and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) or p.kind == p.VAR_KEYWORD for p in ps)
+
 def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS) -> dict:
-    "Run `agent` on `episode` in `env`; the per-episode record (trajectory, decisions, metrics)."
+    """Run `agent` on `episode` in `env`; the per-episode record (trajectory, decisions, metrics).
+
+    nDTW / SDTW are VLN-CE's, against `episode.gt_locations` (set by `data.load_split`); nDTW_resampled against the
+    reference path is recorded beside them. An episode without a goal (a test split) gets the trajectory and no metric."""
     obs, info = env.reset(options={'episode': episode})
-    try: agent.reset(episode.instruction_text, episode=episode)
-    except TypeError: agent.reset(episode.instruction_text)
+    if _takes_episode(agent.reset): agent.reset(episode.instruction_text, episode=episode)
+    else: agent.reset(episode.instruction_text)
     P, H, D, A = [obs.pose.position.tolist()], [obs.pose.heading], [info['distance_to_goal']], []
     collisions, called_stop, t0 = 0, False, time.time()
     for t in range(max_steps):
@@ -39,8 +49,12 @@ def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS
         P.append(obs.pose.position.tolist()); H.append(obs.pose.heading); D.append(info['distance_to_goal'])
         collisions += bool(info['collided'])
         if trunc: break
-    l = episode.geodesic_distance if episode.geodesic_distance is not None else env.geodesic_distance(episode.start_position, episode.goal_position)
-    m = episode_metrics(P, D, called_stop, l, episode.reference_path)
+    if episode.has_goal:
+        l = episode.geodesic_distance if episode.geodesic_distance is not None else env.geodesic_distance(episode.start_position, episode.goal_position)
+        m = episode_metrics(P, D, called_stop, l, episode.gt_locations, reference_path=episode.reference_path)
+    else:
+        m = {'steps': len(P) - 1, 'path_length': path_length(P), 'called_stop': called_stop, 'excluded': True,
+             'exclusion_reason': 'no goal (test split): not scored'}
     decisions = [asdict(d) for d in getattr(agent, 'decisions', [])]
     return {'episode_id': episode.episode_id, 'scene_id': episode.scene_id, 'steps': len(A) - int(called_stop), 'actions': A,
             'positions': P, 'headings': H, 'collisions': collisions, 'decisions': decisions, 'seconds': time.time() - t0, **m}
@@ -150,6 +164,42 @@ def evaluate(make_env: Callable, make_agent: Callable, episodes: Sequence[Episod
                       f"{', ...' if len(failed) > 1 else ''}); a rerun retries exactly those")
     order = {e.episode_id: k for k, e in enumerate(eps)}
     return sorted((r for r in read_records(out) if r['episode_id'] in order), key=lambda r: order[r['episode_id']])
+
+# %% ../nbs/41_evaluate.ipynb #5165e186
+def submission_entries(record: dict) -> list[dict]:
+    "VLN-CE inference's per-episode list: the start state, the state after each executed action, a final STOP entry."
+    P, H = record['positions'], record['headings']
+    if len(P) != len(H): raise ValueError(f"episode {record.get('episode_id')}: {len(P)} positions but {len(H)} headings")
+    out = [{'position': [float(v) for v in p], 'heading': float(h), 'stop': False} for p, h in zip(P, H)]
+    if record.get('called_stop'): out.append({**out[-1], 'stop': True})
+    return out
+
+def write_submission(records: Sequence[dict], path, *, episodes: Sequence[Episode] | None = None, format: str = 'r2r') -> Path:
+    "The leaderboard file of VLN-CE's inference mode (see above), written atomically."
+    import json
+    from route2step.core import atomic_write
+    if format not in ('r2r', 'rxr'): raise ValueError(f"write_submission: format must be 'r2r' or 'rxr', got {format!r}")
+    by = {str(r['episode_id']): r for r in records}
+    if episodes is not None:
+        missing = [e.episode_id for e in episodes if e.episode_id not in by]
+        if missing: raise ValueError(f"{path}: not written, the submission would miss {len(missing)} of {len(episodes)} episodes "
+                                     f"(e.g. {missing[:3]}); rerun the evaluation to complete them")
+    path = Path(path)
+    if format == 'r2r':
+        with atomic_write(path) as f: json.dump({eid: submission_entries(r) for eid, r in by.items()}, f, indent=2)
+        return path
+    iid = {e.episode_id: e.instruction_id for e in episodes or []}
+    rows = []
+    for eid, r in by.items():
+        k = iid.get(eid, r.get('instruction_id'))
+        if k is None: raise ValueError(f"{path}: episode {eid} has no instruction_id (the rxr format is keyed by it)")
+        pts = [list(map(float, r['positions'][0]))]
+        for p in r['positions'][1:]:
+            if [float(v) for v in p] != pts[-1]: pts.append([float(v) for v in p])
+        rows.append({'instruction_id': int(k), 'path': pts})
+    rows.sort(key=lambda x: x['instruction_id'])
+    with atomic_write(path) as f: f.write(''.join(json.dumps(x) + '\n' for x in rows))
+    return path
 
 # %% ../nbs/41_evaluate.ipynb #913028f6
 def step_states(record: dict) -> list[str]:

@@ -12,11 +12,11 @@ from typing import Callable, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .core import SUCCESS_DISTANCE_M, FORWARD_STEP_M
+from .core import SUCCESS_DISTANCE_M, FORWARD_STEP_M, succeeded
 
 # %% auto #0
 __all__ = ['METRIC_NAMES', 'PERCENT_METRICS', 'path_length', 'resample_path', 'drop_repeats', 'dtw_distance', 'ndtw',
-           'episode_metrics', 'bootstrap_ci', 'aggregate', 'paired_success']
+           'vlnce_ndtw', 'resampled_ndtw', 'episode_metrics', 'bootstrap_ci', 'aggregate', 'paired_success']
 
 # %% ../nbs/02_metrics.ipynb #28d28b0b
 def _points(x, name='positions') -> np.ndarray:
@@ -74,12 +74,31 @@ def ndtw(query, reference, threshold: float = SUCCESS_DISTANCE_M, distance=None)
     r = np.asarray(reference, dtype=float)
     return float(math.exp(-dtw_distance(query, r, distance) / (threshold * len(r))))
 
+def _fast_dtw(q, r) -> float:
+    try: from fastdtw import fastdtw
+    except ImportError: raise ImportError("dtw='fastdtw' needs the fastdtw package: pip install 'route2step[vlnce]'") from None
+    return float(fastdtw(q, r, dist=lambda a, b: float(np.linalg.norm(np.asarray(b) - np.asarray(a))))[0])
+
+def vlnce_ndtw(positions, gt_locations, threshold: float = SUCCESS_DISTANCE_M, dtw: str = 'exact') -> float:
+    """VLN-CE's `NDTW` measure: the run's positions (consecutive repeats dropped) against the gt file's `locations`
+    as they are, normalised by their count. `dtw='fastdtw'` uses the `fastdtw` package as VLN-CE's default config."""
+    q = drop_repeats(positions); g = _points(gt_locations, 'gt_locations')
+    if dtw == 'exact': d = dtw_distance(q, g)
+    elif dtw == 'fastdtw': d = _fast_dtw(q, g)
+    else: raise ValueError(f"vlnce_ndtw: dtw must be 'exact' or 'fastdtw', got {dtw!r}")
+    return float(math.exp(-d / (threshold * len(g))))
+
+def resampled_ndtw(positions, reference_path, threshold: float = SUCCESS_DISTANCE_M, step: float = FORWARD_STEP_M) -> float:
+    "This package's earlier nDTW (`nDTW_resampled`): positions (repeats dropped) against `reference_path` resampled every `step` m."
+    return ndtw(drop_repeats(positions), resample_path(reference_path, step), threshold=threshold)
+
 # %% ../nbs/02_metrics.ipynb #e8f78a20
 METRIC_NAMES = ('NE', 'OS', 'SR', 'SPL', 'nDTW', 'SDTW', 'path_length')
 
-def episode_metrics(positions, goal_distances, called_stop: bool, start_goal_geodesic: float, reference_path,
-                    success_distance: float = SUCCESS_DISTANCE_M, reference_step: float | None = FORWARD_STEP_M) -> dict:
-    "NE, OS, SR, SPL, nDTW, SDTW and path length of one episode; `excluded` is True when the goal is unreachable."
+def episode_metrics(positions, goal_distances, called_stop: bool, start_goal_geodesic: float, gt_locations, *,
+                    reference_path=None, success_distance: float = SUCCESS_DISTANCE_M, reference_step: float = FORWARD_STEP_M,
+                    dtw: str = 'exact') -> dict:
+    "NE, OS, SR, SPL, nDTW, SDTW (VLN-CE's) and path length of one episode; `excluded` is True when the goal is unreachable."
     pos = _points(positions)
     d = np.asarray(goal_distances, dtype=float)
     if d.shape != (len(pos),): raise ValueError(f"goal_distances must have one value per position ({len(pos)}), got shape {d.shape}")
@@ -92,13 +111,15 @@ def episode_metrics(positions, goal_distances, called_stop: bool, start_goal_geo
         return out | {'excluded': True, 'exclusion_reason': 'unreachable goal (infinite geodesic distance)',
                       **{k: float('nan') for k in ('NE', 'OS', 'SR', 'SPL', 'nDTW', 'SDTW')}}
     ne = float(d[-1])
-    success = bool(called_stop) and ne < success_distance
-    ref = _points(reference_path, 'reference_path')
-    if reference_step: ref = resample_path(ref, reference_step)
-    nd = ndtw(drop_repeats(pos), ref, threshold=success_distance)
+    success = succeeded(ne, called_stop, success_distance)
+    nd = float('nan') if gt_locations is None else vlnce_ndtw(pos, gt_locations, success_distance, dtw)
     spl = (l / max(p, l) if max(p, l) > 0 else 1.0) if success else 0.0
-    return out | {'excluded': False, 'NE': ne, 'OS': float(np.any(d < success_distance)), 'SR': float(success),
-                  'SPL': spl, 'nDTW': nd, 'SDTW': nd if success else 0.0}
+    out |= {'excluded': False, 'NE': ne, 'OS': float(np.any(d < success_distance)), 'SR': float(success),
+            'SPL': spl, 'nDTW': nd, 'SDTW': nd * success}
+    if reference_path is not None:
+        nr = resampled_ndtw(pos, reference_path, success_distance, reference_step)
+        out |= {'nDTW_resampled': nr, 'SDTW_resampled': nr * success}
+    return out
 
 # %% ../nbs/02_metrics.ipynb #3b263b3d
 PERCENT_METRICS = ('OS', 'SR', 'SPL', 'nDTW', 'SDTW')
