@@ -40,6 +40,14 @@ def _first_sentence(instruction: str) -> str:
     s = re.split(r'(?<=[.!?])\s+', instruction.strip())[0]
     return s or instruction.strip()
 
+def _next_action(agent):
+    "The next queued action; a policy that returned no action at all is an error that names the agent (not an empty pop)."
+    if not agent.queue:
+        last = agent.decisions[-1] if agent.decisions else None
+        raise ValueError(f"{type(agent).__name__}: its policy returned no action at step {agent.t} (raw reply {getattr(last, 'policy_raw', None)!r}); "
+                         "a policy must return at least one action (an unparsable reply means [STOP])")
+    return agent.queue.pop(0)
+
 class Route2StepAgent:
     "MIA + MAG with the explicit interface (`fixed_normal=True`: the execution state is always Normal)."
     def __init__(self, mia, mag, *, fixed_normal: bool = False, temperature: float = 0.0, seed: int | None = None):
@@ -65,7 +73,7 @@ class Route2StepAgent:
             acts, raw, idx = self.mag(self.instruction, st, self.frames, temperature=self.temperature, seed=self.seed)
             self.decisions.append(Decision(self.t, out.frames_used, out.raw, serialize_state(st), st.state, idx, raw, list(acts), note))
             self.queue = list(acts)
-        a = int(as_action(self.queue.pop(0)))
+        a = int(as_action(_next_action(self)))
         if a == STOP: self.queue = []
         self.t += 1
         return a
@@ -87,7 +95,7 @@ class PolicyAgent:
             acts, raw, idx = self.policy(self.text(), self.frames, temperature=self.temperature, seed=self.seed)
             self.decisions.append(Decision(self.t, None, None, None, None, idx, raw, list(acts)))
             self.queue = list(acts)
-        a = int(as_action(self.queue.pop(0)))
+        a = int(as_action(_next_action(self)))
         if a == STOP: self.queue = []
         self.t += 1
         return a
@@ -143,7 +151,7 @@ class TrueProgressAgent:
             acts, raw, idx = self.mag(self.instruction, st, self.frames, temperature=self.temperature, seed=self.seed)
             self.decisions.append(Decision(self.t, None, None, serialize_state(st), NORMAL, idx, raw, list(acts), f"true step {k}"))
             self.queue = list(acts)
-        a = int(as_action(self.queue.pop(0)))
+        a = int(as_action(_next_action(self)))
         if a == STOP: self.queue = []
         self.t += 1
         return a

@@ -275,11 +275,17 @@ def cmd_evaluate(args) -> int:
     root, cfg = _repo_and_profile(args)
     names = args.variant or variant_settings(cfg)['names']
     for n in names:
-        recs = evaluate_variant(root, cfg, n, shard=_shard(args.shard), workers=args.workers, progress=not args.quiet)
-        if recs:
+        recs = evaluate_variant(root, cfg, n, shard=_shard(args.shard), workers=args.workers, progress=not args.quiet, split=args.split)
+        if recs and not any('NE' in r for r in recs):      # a test split: nothing to score
+            from route2step.variants import submission_path
+            sub = submission_path(root, cfg, n, args.split)
+            where = next((p for p in (sub, sub.with_suffix('.jsonl')) if p.exists()), None)
+            print(f"{n}: {len(recs)} episodes of {args.split} (no goals: no metric)"
+                  + (f"; leaderboard submission (VLN-CE inference format) in {where}" if where else "; shard records only, no submission"))
+        elif recs:
             a = aggregate(recs)
             print(f"{n}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
-    if not args.variant and not args.shard and cfg.get('world'):                 # the action level alone: MAG told the world's true steps
+    if not args.variant and not args.shard and not args.split and cfg.get('world'):   # the action level alone: MAG told the world's true steps
         from route2step.variants import evaluate_true_progress
         recs = evaluate_true_progress(root, cfg, 'mag', workers=args.workers, progress=not args.quiet)
         a = aggregate(recs)
@@ -1000,6 +1006,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument('--profile', default='embedded'); ev.add_argument('--variant', nargs='+', help='variant names (default: all of the profile)')
     ev.add_argument('--shard', help='i/n: whole scenes dealt round robin (default: torchrun rank/world size, else 0/1)')
     ev.add_argument('--workers', type=int, help="worker processes on this machine (default: the profile's)")
+    ev.add_argument('--split', help="another split than the profile's evaluation split, all its episodes (records in eval/<split>/); "
+                                    "a test split (no goals) is not scored and writes VLN-CE's leaderboard file eval/<split>/<variant>_predictions.json")
     ev.add_argument('--quiet', action='store_true')
     ev.set_defaults(func=cmd_evaluate)
 

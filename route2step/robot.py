@@ -70,8 +70,8 @@ class SimulatedDriver:
         self._update()
     def halt(self) -> None: pass
     def verdict(self, stopped_by: str | None) -> Verdict:
-        from route2step.core import SUCCESS_DISTANCE_M
-        ok = stopped_by == 'agent' and self.distance <= SUCCESS_DISTANCE_M
+        from route2step.core import succeeded
+        ok = succeeded(self.distance, stopped_by == 'agent')          # the metrics' rule: STOP strictly within 3 m
         n = len(self.waypoints) or None
         reached = self.reached if n else None
         if ok and n: reached = n                           # stopping at the destination completes the last step

@@ -16,8 +16,8 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'CHECKPOINTS', 'VARIANT_KEYS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed', 'finetune_samples',
            'variant_settings', 'pick_episodes', 'make_mag_policy', 'make_variant_agent', 'collect_rollouts',
-           'train_checkpoint', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
-           'supervision_used', 'variant_table', 'ordering']
+           'train_checkpoint', 'submission_path', 'evaluate_variant', 'evaluate_true_progress',
+           'make_true_progress_agent', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -209,21 +209,37 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     h.write_text(json.dumps(hist, indent=1))
     return hist
 
-def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True) -> list[dict]:
-    "Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl."
-    from route2step.evaluate import evaluate
+def submission_path(root, cfg: dict, name: str, split: str) -> Path:
+    "Where `evaluate_variant` writes a test split's leaderboard file: runs/<profile>/eval/<split>/<variant>_predictions.json(l)."
+    return _paths(root, cfg)['eval'] / split / f'{name}_predictions.json'
+
+def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
+                     split: str | None = None) -> list[dict]:
+    """Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl.
+
+    Another `split` goes to eval/<split>/<name>.jsonl with all its episodes. A test split (no goals) is run, not scored,
+    and its records are written as VLN-CE's leaderboard submission (`evaluate.write_submission`, `submission_path`;
+    RxR-format lines when the episodes carry instruction ids)."""
+    from route2step.evaluate import evaluate, write_submission, default_shard
     from route2step.sources import load_profile_split
     P, V = _paths(root, cfg), variant_settings(cfg)
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}")
     s = cfg.get('sft') or {}
-    sp = load_profile_split(root, cfg, V['eval_split'])
-    eps = pick_episodes(sp.episodes, V['eval_episodes'])
+    own = split in (None, V['eval_split'])
+    sp = load_profile_split(root, cfg, V['eval_split'] if own else split)
+    eps = pick_episodes(sp.episodes, V['eval_episodes']) if own else list(sp.episodes)
     make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'), bool(s.get('cache_features')))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
     make_env = _env_factory(P)
-    return evaluate(make_env, make_agent, eps, P['eval'] / f'{name}.jsonl', shard=shard, workers=workers or V['workers'],
+    out = P['eval'] / f'{name}.jsonl' if own else P['eval'] / split / f'{name}.jsonl'
+    recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
+    if sp.is_test and (shard or default_shard())[1] == 1:
+        rxr = all(e.instruction_id is not None for e in eps)
+        dest = submission_path(root, cfg, name, split)
+        write_submission(recs, dest.with_suffix('.jsonl') if rxr else dest, episodes=eps, format='rxr' if rxr else 'r2r')
+    return recs
 
 def evaluate_true_progress(root, cfg: dict, checkpoint: str = 'mag', *, workers: int | None = None, progress: bool = True,
                            reach_m: float = 1.0) -> list[dict]:
