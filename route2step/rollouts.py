@@ -20,8 +20,9 @@ from .interface import (InterfaceState, NORMAL, RECOVERING, serialize_state, act
 # %% auto #0
 __all__ = ['WAYPOINT_RADIUS_M', 'WAYPOINT_ANGLE_DEG', 'GOAL_RADIUS_M', 'PRECISE_RADIUS_M', 'PRECISE_ANGLE_DEG',
            'RECONNECT_ANGLE_DEG', 'recovery_thresholds', 'waypoint_reached', 'precise_reached', 'segment_deviation',
-           'Rollout', 'ordinary_rollout', 'recovery_target', 'intervention_rollout', 'RolloutConfig', 'collect_episode',
-           'expert_chunk', 'supervision_samples', 'supervision_account', 'write_supervision']
+           'Rollout', 'ordinary_rollout', 'recovery_target', 'intervention_rollout', 'RolloutConfig', 'rollout_seed',
+           'collect_episode', 'expert_chunk', 'executed_chunk', 'supervision_samples', 'supervision_account',
+           'write_supervision']
 
 # %% ../nbs/42_rollouts.ipynb #dc062988
 WAYPOINT_RADIUS_M, WAYPOINT_ANGLE_DEG, GOAL_RADIUS_M = 1.5, 45.0, 2.0
@@ -63,6 +64,8 @@ class Rollout:
     reached_at: int | None = None   # index of the state where the waypoint was reached
     takeovers: int = 0
     note: str = ''
+    actors: list[str] | None = None # who took each action: 'policy' | 'expert' (len(actions)); the expert's are the executed recovery
+    seed: int | None = None         # the policy's sampling seed (chunk i of the rollout is sampled with seed + its step)
 
     def pose(self, j: int) -> Pose: return Pose(self.poses[j][:3], self.poses[j][3])
 
@@ -78,15 +81,16 @@ def ordinary_rollout(env, policy, instruction: str, sub: str, k: int, start: Pos
     "Policy-only rollout from `start` with s_k fixed; returns the rollout and its frames (history excluded)."
     obs = env.set_pose(start)
     poses, labels, actions, frames, queue = [_p(env.pose)], [NORMAL], [], [obs.rgb], []
+    done = lambda ok, at=None, note='': Rollout('ordinary', k, poses, actions, labels, ok, at, note=note, actors=['policy'] * len(actions), seed=seed)
     for step in range(horizon):
-        if waypoint_reached(env.pose, waypoint, final): return Rollout('ordinary', k, poses, actions, labels, True, len(poses) - 1), frames
+        if waypoint_reached(env.pose, waypoint, final): return done(True, len(poses) - 1), frames
         if not queue: queue = _policy_chunk(policy, instruction, sub, history + frames, temperature, None if seed is None else seed + step)
         a = queue.pop(0); actions.append(a)
-        if a == STOP: return Rollout('ordinary', k, poses, actions, labels, False, note='stopped early'), frames
+        if a == STOP: return done(False, note='stopped early'), frames
         obs = env.step(a)[0]
         poses.append(_p(env.pose)); labels.append(NORMAL); frames.append(obs.rgb)
     ok = waypoint_reached(env.pose, waypoint, final)
-    return Rollout('ordinary', k, poses, actions, labels, ok, len(poses) - 1 if ok else None, note='' if ok else 'horizon'), frames
+    return done(ok, len(poses) - 1 if ok else None, '' if ok else 'horizon'), frames
 
 def recovery_target(position, reference_poses: Sequence[Pose], lead: int = 2) -> Pose:
     "Where the expert guides a deviated agent: the reference pose `lead` frames past the closest one (w_k at the end)."
@@ -104,12 +108,14 @@ def intervention_rollout(env, policy, instruction: str, sub: str, k: int, start:
     takeover, reconnect = recovery_thresholds(expert_segment_length)
     reference_positions = [p.position for p in reference_poses]
     obs = env.set_pose(start)
-    poses, labels, actions, frames, queue = [_p(env.pose)], [], [], [obs.rgb], []
+    poses, labels, actions, actors, frames, queue = [_p(env.pose)], [], [], [], [obs.rgb], []
     expert, expert_to_end, takeovers = False, False, 0
+    done = lambda ok, note='': Rollout('intervention', k, poses, actions, labels, ok, len(poses) - 1 if ok else None, takeovers, note,
+                                       actors, seed)
     for step in range(budget):
         if precise_reached(env.pose, waypoint):
             labels.append(RECOVERING if expert else NORMAL)
-            return Rollout('intervention', k, poses, actions, labels, True, len(poses) - 1, takeovers), frames
+            return done(True), frames
         dev = segment_deviation(env.pose.position, reference_positions)
         if not expert and dev > takeover: expert, queue, takeovers = True, [], takeovers + 1
         elif expert and not expert_to_end and dev < reconnect and \
@@ -118,7 +124,7 @@ def intervention_rollout(env, policy, instruction: str, sub: str, k: int, start:
             a = _expert(env, reference_poses, waypoint) if not expert_to_end else int(env.expert_action(waypoint))
             if a == STOP:   # the follower cannot get closer: give up on this segment
                 labels.append(RECOVERING)
-                return Rollout('intervention', k, poses, actions, labels, False, None, takeovers, 'expert stuck'), frames
+                return done(False, 'expert stuck'), frames
         else:
             if not queue: queue = _policy_chunk(policy, instruction, sub, history + frames, temperature, None if seed is None else seed + step)
             a = queue.pop(0)
@@ -127,12 +133,12 @@ def intervention_rollout(env, policy, instruction: str, sub: str, k: int, start:
                 a = int(env.expert_action(waypoint))
                 if a == STOP:
                     labels.append(RECOVERING)
-                    return Rollout('intervention', k, poses, actions, labels, False, None, takeovers, 'expert stuck'), frames
-        labels.append(RECOVERING if expert else NORMAL); actions.append(a)
+                    return done(False, 'expert stuck'), frames
+        labels.append(RECOVERING if expert else NORMAL); actions.append(a); actors.append('expert' if expert else 'policy')
         obs = env.step(a)[0]
         poses.append(_p(env.pose)); frames.append(obs.rgb)
     labels.append(RECOVERING if expert else NORMAL)
-    return Rollout('intervention', k, poses, actions, labels, False, None, takeovers, 'budget'), frames
+    return done(False, 'budget'), frames
 
 # %% ../nbs/42_rollouts.ipynb #55c25e90
 @dataclass
@@ -145,6 +151,10 @@ class RolloutConfig:
     intervention_factor: float = 4.0
     intervention_pad: int = 20
     seed: int = 0
+
+def rollout_seed(seed: int, episode_id: str, k: int, i: int | str) -> int:
+    "The sampling seed of rollout `i` (an index, or 'intervention') of segment k of an episode: its own per episode and segment."
+    return seed * 1_000_003 + zlib.crc32(f'{episode_id}:{k}:{i}'.encode()) % 1_000_000
 
 def collect_episode(env, policy, episode: Episode, max_steps: int | None = None, *, trajectories: dict, alignments: dict,
                     config: RolloutConfig = RolloutConfig()) -> dict:
@@ -163,7 +173,7 @@ def collect_episode(env, policy, episode: Episode, max_steps: int | None = None,
         rs = []
         for i in range(config.n_rollouts):
             env.reset(options={'episode': episode})
-            seed = config.seed * 1_000_003 + zlib.crc32(f'{episode.episode_id}:{k}:{i}'.encode()) % 1_000_000
+            seed = rollout_seed(config.seed, episode.episode_id, k, i)
             r, _ = ordinary_rollout(env, policy, episode.instruction_text, al.sub_instructions[k], k, start, waypoint, hist,
                                     int(math.ceil(config.horizon_factor * L)) + config.horizon_pad, final=final,
                                     temperature=config.temperature, seed=seed)
@@ -172,7 +182,8 @@ def collect_episode(env, policy, episode: Episode, max_steps: int | None = None,
             env.reset(options={'episode': episode})
             r, _ = intervention_rollout(env, policy, episode.instruction_text, al.sub_instructions[k], k, start, waypoint, ref, hist,
                                         int(math.ceil(config.intervention_factor * L)) + config.intervention_pad, L,
-                                        temperature=config.temperature, seed=config.seed)
+                                        temperature=config.temperature,
+                                        seed=rollout_seed(config.seed, episode.episode_id, k, 'intervention'))
             rs.append(r)
         segs.append({'k': k, 'start_frame': s, 'end_frame': e, 'group_success': any(r.success and r.kind == 'ordinary' for r in rs),
                      'rollouts': [asdict(r) for r in rs]})
@@ -192,6 +203,17 @@ def expert_chunk(env, pose: Pose, waypoint: Pose, *, final: bool, k: int = 3) ->
         env.pose = env.peek(a)
     return out
 
+def executed_chunk(ro: Rollout, j: int, *, final: bool, k: int = 3) -> list[int]:
+    "The ≤ k actions the expert executed from state j of `ro` (stopping where the policy takes over); its STOP at the route's goal."
+    if ro.actors is None: raise ValueError(f"rollout of segment {ro.k} ({ro.kind}) has no `actors`: it predates the executed-recovery "
+                                           "labels; collect the rollouts again")
+    out = []
+    for i in range(j, min(j + k, len(ro.actions))):
+        if ro.actors[i] != 'expert' or ro.actions[i] == STOP: break
+        out.append(int(ro.actions[i]))
+    if final and len(out) < k and ro.success and ro.reached_at == j + len(out) and out: out.append(STOP)
+    return out
+
 def _retained(seg: dict) -> list[dict]:
     return [r for r in seg['rollouts'] if r['kind'] == 'ordinary' or r['success']]
 
@@ -209,6 +231,9 @@ def supervision_samples(records: Sequence[dict], episodes: dict, trajectories: d
             prefix = [tr.pose(t).to_dict() for t in range(s)]
             for ri, r in enumerate(_retained(seg)):
                 ro = Rollout(**r)
+                if ro.actors is None:
+                    if ro.kind == 'intervention': executed_chunk(ro, 0, final=final)   # refuses: records from before `actors`
+                    ro.actors = ['policy'] * len(ro.actions)
                 hist = prefix + [ro.pose(j).to_dict() for j in range(len(ro.poses))]
                 base = {'episode_id': ep.episode_id, 'scene_id': ep.scene_id, 'instruction': ep.instruction_text, 'segment': k,
                         'rollout': f"{ro.kind}{ri}", 'active_index': k}
@@ -224,7 +249,8 @@ def supervision_samples(records: Sequence[dict], episodes: dict, trajectories: d
                     out['unified'].append({**base, 'sample_id': f"unified:state:{sid}", 'module': 'unified', 'task': 'state', 'source': 'D_S',
                                            'frames': uf, 'interface': None, 'label': label, 'target': serialize_state(InterfaceState(sub, label))})
                     if ro.reached_at == j: continue             # the waypoint is reached: nothing to correct here
-                    chunk = expert_chunk(env, ro.pose(j), waypoint, final=final)
+                    by_expert = j < len(ro.actions) and ro.actors[j] == 'expert'
+                    chunk = executed_chunk(ro, j, final=final) if by_expert else expert_chunk(env, ro.pose(j), waypoint, final=final)
                     if not chunk: continue
                     mag = {**base, 'module': 'mag', 'task': 'action', 'frames': [hist[i] for i in template.mag_indices(n)],
                            'target': actions_to_text(chunk), 'label': label}
@@ -232,7 +258,7 @@ def supervision_samples(records: Sequence[dict], episodes: dict, trajectories: d
                                           'interface': serialize_state(InterfaceState(al.sub_instructions[k]))})
                     out['unified'].append({**mag, 'sample_id': f"unified:action:{sid}", 'module': 'unified', 'source': 'DAgger',
                                            'frames': uf, 'interface': None})
-                    if ro.kind == 'intervention' and label == RECOVERING and not seg['group_success']:
+                    if by_expert and label == RECOVERING and not seg['group_success']:
                         out['D_A'].append({**mag, 'sample_id': f"mag:recovery:{sid}", 'source': 'D_A',
                                            'interface': serialize_state(InterfaceState(al.sub_instructions[k], RECOVERING))})
                         out['D_A_implicit'].append({**mag, 'sample_id': f"mag:implicit:{sid}", 'source': 'D_A_implicit',

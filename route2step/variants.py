@@ -156,8 +156,10 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     mag = P['models'] / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
     from route2step.results import sha256_file
-    # what made the data: the settings and the MAG weights themselves (not where the repository happens to live)
-    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16]}
+    # what made the data: the settings, the MAG weights themselves (not where the repository happens to live) and the
+    # record format (2: rollouts record who acted, D_A is the executed recovery, each rollout its own seed)
+    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16],
+           'format': 2}
     if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
     sp, al = _world_split(P, 'train')
     eps = pick_episodes([e for e in sp.episodes if e.episode_id in al], V['rollout_episodes'])
