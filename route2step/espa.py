@@ -19,11 +19,11 @@ from .steps import INTENTS
 # %% auto #0
 __all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'motion_vectors', 'action_cost', 'semantic_cost',
            'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans', 'stair_blocks', 'ESPAResult',
-           'cost_terms', 'align', 'uniform_alignment', 'align_many', 'alignment_quality', 'AlignmentRecord',
-           'read_alignments', 'trajectory_frames', 'espa_split']
+           'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many', 'alignment_quality',
+           'AlignmentRecord', 'read_alignments', 'trajectory_frames', 'espa_split']
 
 # %% ../nbs/23_espa.ipynb #22af39ba
-ESPA_VERSION = '1.0'
+ESPA_VERSION = '1.1'   # 1.1: under stair anchoring the stored cost is the one the DP minimised (block duration targets)
 
 @dataclass(frozen=True)
 class ESPAConfig:
@@ -260,14 +260,25 @@ class ESPAResult:
                 'waypoints': [{'frame': a.segment_end(k), **w.to_dict()} for k, w in enumerate(self.waypoints)],
                 'cost': self.cost, 'anchoring': self.anchoring, 'config': asdict(self.config), 'espa_version': ESPA_VERSION}
 
-def cost_terms(b: Sequence[int], c_sem: np.ndarray | None, c_act: np.ndarray, cfg: ESPAConfig) -> dict:
-    "The weighted terms of segmentation `b` (duration target T/n over the whole trajectory)."
+def duration_targets(T: int, n: int, blocks=None) -> list[float]:
+    "Each segment's duration target: T/n, or under stair anchoring its block's frames / steps (the target its DP used)."
+    if not blocks: return [T / n] * n
+    out = [None] * n
+    for fa, fb, ka, kb in blocks:
+        for k in range(ka, kb): out[k] = (fb - fa) / (kb - ka)
+    if any(t is None for t in out) or blocks[0][0] != 0 or blocks[-1][1] != T:
+        raise ValueError(f"blocks {blocks} do not cover {n} steps and {T} frames")
+    return out
+
+def cost_terms(b: Sequence[int], c_sem: np.ndarray | None, c_act: np.ndarray, cfg: ESPAConfig, blocks=None) -> dict:
+    "The weighted terms of segmentation `b` under the objective the DP minimised (`blocks`: the stair-anchored blocks, if any)."
     T, n = c_act.shape
+    targets = duration_targets(T, n, blocks)
     sem = sum(c_sem[b[k]:b[k + 1], k].sum() for k in range(n)) if c_sem is not None else 0.0
     act = sum(c_act[b[k]:b[k + 1], k].sum() for k in range(n))
-    dur = sum((b[k + 1] - b[k] - T / n) ** 2 for k in range(n))
+    dur = sum((b[k + 1] - b[k] - targets[k]) ** 2 for k in range(n))
     ws, wa, wd = cfg.lambda_sem * sem, cfg.lambda_act * act, cfg.lambda_dur * dur
-    return {'total': float(ws + wa + wd), 'sem': float(ws), 'act': float(wa), 'dur': float(wd)}
+    return {'total': float(ws + wa + wd), 'sem': float(ws), 'act': float(wa), 'dur': float(wd), 'dur_targets': [float(t) for t in targets]}
 
 def align(trajectory: Trajectory, sub_instructions: Sequence[str], intents: Sequence[Sequence[str]], *,
           frame_features=None, text_features=None, stair_steps: Sequence[int] = (), config: ESPAConfig = ESPAConfig()) -> ESPAResult:
@@ -300,11 +311,13 @@ def align(trajectory: Trajectory, sub_instructions: Sequence[str], intents: Sequ
                 b += [fa + x for x in r.boundaries[1:]]
         except ValueError as e:
             anch['status'] = f"fallback: {e}"; b = None
+    if b is None: blocks = None
+    else: anch['blocks'] = [list(x) for x in blocks]
     if b is None:
         b = list(dp_segments(L, lambda_dur=config.lambda_dur, max_len_factor=config.max_len_factor).boundaries)
     al = Alignment(tuple(subs), tuple(b))
     wps = [trajectory.pose(al.segment_end(k)) for k in range(n)]
-    return ESPAResult(al, [list(i) for i in intents], wps, cost_terms(b, c_sem, c_act, config), anch, config)
+    return ESPAResult(al, [list(i) for i in intents], wps, cost_terms(b, c_sem, c_act, config, blocks), anch, config)
 
 def uniform_alignment(sub_instructions: Sequence[str], T: int) -> Alignment:
     "The baseline: n segments of (nearly) equal length."
