@@ -42,8 +42,6 @@ sft:
   mag: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
   unified: {max_steps: 6000, batch_size: 8, grad_accum: 4, learning_rate: 0.00001, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8,
             base_model: "${ROUTE2STEP_DATA:-data}/models/Qwen2.5-VL-7B-Instruct"}
-  # the corrective stage (expert-path + corrective samples) continues from the expert-path checkpoints at 5e-6
-  corrective: {learning_rate: 0.000005}
 # Corrective rollouts on R2R-CE train (every episode; MAG samples at temperature 0.5, three rollouts per segment, an
 # intervention-assisted rollout when all fail), the correction checkpoints (expert-path + corrective samples, one
 # replayed D_E sample per corrective one, lr 5e-6; the step count is ours, the paper does not give it), and the

@@ -169,7 +169,7 @@ def load_profile_encoder(root: Path, cfg: dict):
 
 def cmd_espa(args) -> int:
     from route2step.data import load_split
-    from route2step.espa import ESPAConfig, espa_split
+    from route2step.espa import profile_espa_config, espa_split
     from route2step.sources import split_files, env_factory
     root, cfg = _repo_and_profile(args)
     if args.episodes: ep_path, gt = Path(args.episodes), args.gt
@@ -186,9 +186,8 @@ def cmd_espa(args) -> int:
     if enc is not None:
         e = cfg['espa']['encoder']
         env = env_factory(root, cfg, width=e.get('frame_width', 64), height=e.get('frame_height', 48))()
-    kw = {k: v for k, v in (cfg.get('espa') or {}).items() if k in ESPAConfig.__dataclass_fields__}
     out = Path(args.out) if args.out else root / cfg['run_dir'] / 'espa' / f"{args.split}_{args.steps}.jsonl"
-    counts = espa_split(sp.episodes, sp.trajectories, out, steps=steps, encoder=enc, env=env, config=ESPAConfig(**kw),
+    counts = espa_split(sp.episodes, sp.trajectories, out, steps=steps, encoder=enc, env=env, config=profile_espa_config(cfg),
                         progress=not args.quiet, limit=args.limit)
     print(f"{out}: {counts['aligned']} aligned, {counts['skipped']} already done, failed: {counts['failed'] or 'none'}")
     return 0

@@ -17,10 +17,10 @@ from .core import Alignment, Pose, Trajectory, STOP, MOVE_FORWARD, TURN_LEFT, TU
 from .steps import INTENTS
 
 # %% auto #0
-__all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'motion_vectors', 'action_cost', 'semantic_cost',
-           'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans', 'stair_blocks', 'ESPAResult',
-           'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many', 'alignment_quality',
-           'AlignmentRecord', 'read_alignments', 'trajectory_frames', 'espa_split']
+__all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'profile_espa_config', 'motion_vectors',
+           'action_cost', 'semantic_cost', 'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans',
+           'stair_blocks', 'ESPAResult', 'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many',
+           'alignment_quality', 'AlignmentRecord', 'read_alignments', 'trajectory_frames', 'espa_split']
 
 # %% ../nbs/23_espa.ipynb #22af39ba
 ESPA_VERSION = '1.1'   # 1.1: under stair anchoring the stored cost is the one the DP minimised (block duration targets)
@@ -43,6 +43,10 @@ class ESPAConfig:
         if self.tau <= 0: raise ValueError("tau must be positive")
         if min(self.lambda_sem, self.lambda_act, self.lambda_dur) < 0: raise ValueError("the lambda weights must be non-negative")
         if self.max_len_factor < 1: raise ValueError("max_len_factor must be at least 1 (segments of length T/n must stay feasible)")
+
+def profile_espa_config(cfg: dict) -> ESPAConfig:
+    "The `ESPAConfig` a profile runs: the defaults, overridden by the fields of its `espa:` section (`route2step espa`)."
+    return ESPAConfig(**{k: v for k, v in (cfg.get('espa') or {}).items() if k in ESPAConfig.__dataclass_fields__})
 
 # %% ../nbs/23_espa.ipynb #77663a5c
 ACTION_VECTORS = {STOP: (0.0, 0.0, 0.0), MOVE_FORWARD: (0.0, 0.0, -1.0), TURN_LEFT: (0.0, 1.0, 0.0), TURN_RIGHT: (0.0, -1.0, 0.0)}

@@ -13,9 +13,9 @@ from typing import Sequence
 from .llm import Endpoint, chat_json
 
 # %% auto #0
-__all__ = ['NAV_VERBS', 'INTENTS', 'NORMALIZE_PROMPT', 'INTENT_PROMPT', 'STAIR_PROMPT', 'normalize_rule_based',
-           'intents_rule_based', 'stair_steps_rule_based', 'normalize_llm', 'intents_llm', 'stair_steps_llm',
-           'StepProcessor']
+__all__ = ['NAV_VERBS', 'INTENTS', 'NORMALIZE_PROMPT', 'INTENT_PROMPT', 'LLM_TEMPERATURES', 'STAIR_PROMPT',
+           'normalize_rule_based', 'intents_rule_based', 'stair_steps_rule_based', 'normalize_llm', 'intents_llm',
+           'stair_steps_llm', 'StepProcessor']
 
 # %% ../nbs/21_steps.ipynb #c4f72da3
 NAV_VERBS = {'walk', 'go', 'turn', 'exit', 'leave', 'enter', 'take', 'head', 'continue', 'stop', 'wait', 'climb', 'pass',
@@ -104,6 +104,7 @@ NORMALIZE_PROMPT = ("You rewrite a navigation instruction into an ordered list o
                     "reorder, add or drop content. Answer with JSON only: {\"steps\": [\"...\", ...]}.")
 INTENT_PROMPT = ("For each navigation step, list its motion intents from [\"Forward\", \"Left\", \"Right\", \"Stop\"]. A step that turns "
                  "around admits both Left and Right. Answer with JSON only: {\"intents\": [[...], ...]} with one list per step.")
+LLM_TEMPERATURES = {'normalize': 0.0, 'intents': 0.0, 'stairs': 0.1}   # the sampling temperature of each LLM call
 STAIR_PROMPT = ("Which of these navigation steps involve going up or down stairs? Answer with JSON only: {\"stair_steps\": [indices]} "
                 "using 0-based indices in order.")
 
@@ -113,7 +114,7 @@ def normalize_llm(instruction: str, endpoint: Endpoint, cache_dir=None) -> list[
         if not (isinstance(steps, list) and steps and all(isinstance(s, str) and s.strip() for s in steps)):
             raise ValueError("expected {'steps': [non-empty strings]}")
         return [s.strip() for s in steps]
-    return chat_json(endpoint, NORMALIZE_PROMPT, instruction, validate=ok, temperature=0.0, cache_dir=cache_dir)
+    return chat_json(endpoint, NORMALIZE_PROMPT, instruction, validate=ok, temperature=LLM_TEMPERATURES['normalize'], cache_dir=cache_dir)
 
 def intents_llm(sub_instructions: Sequence[str], endpoint: Endpoint, cache_dir=None) -> list[list[str]]:
     n = len(sub_instructions)
@@ -122,7 +123,7 @@ def intents_llm(sub_instructions: Sequence[str], endpoint: Endpoint, cache_dir=N
         if not (isinstance(it, list) and len(it) == n and all(isinstance(x, list) and x and set(x) <= set(INTENTS) for x in it)):
             raise ValueError(f"expected {n} lists of intents from {INTENTS}")
         return [[i for i in INTENTS if i in x] for x in it]
-    return chat_json(endpoint, INTENT_PROMPT, json.dumps(list(sub_instructions)), validate=ok, temperature=0.0, cache_dir=cache_dir)
+    return chat_json(endpoint, INTENT_PROMPT, json.dumps(list(sub_instructions)), validate=ok, temperature=LLM_TEMPERATURES['intents'], cache_dir=cache_dir)
 
 def stair_steps_llm(sub_instructions: Sequence[str], endpoint: Endpoint, cache_dir=None) -> list[int]:
     n = len(sub_instructions)
@@ -130,7 +131,7 @@ def stair_steps_llm(sub_instructions: Sequence[str], endpoint: Endpoint, cache_d
         idx = v.get('stair_steps') if isinstance(v, dict) else None
         if not (isinstance(idx, list) and all(isinstance(i, int) and 0 <= i < n for i in idx)): raise ValueError(f"expected indices in [0, {n})")
         return sorted(set(idx))
-    return chat_json(endpoint, STAIR_PROMPT, json.dumps(list(sub_instructions)), validate=ok, temperature=0.1, cache_dir=cache_dir)
+    return chat_json(endpoint, STAIR_PROMPT, json.dumps(list(sub_instructions)), validate=ok, temperature=LLM_TEMPERATURES['stairs'], cache_dir=cache_dir)
 
 # %% ../nbs/21_steps.ipynb #03c291ce
 class StepProcessor:

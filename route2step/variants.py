@@ -16,9 +16,10 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
            'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
-           'make_variant_agent', 'collect_rollouts', 'train_checkpoint', 'submission_path', 'evaluate_variant',
-           'evaluate_true_progress', 'make_true_progress_agent', 'released_backend', 'make_released_agent',
-           'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
+           'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint', 'submission_path',
+           'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
+           'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table',
+           'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -178,6 +179,11 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     write_supervision(S, acc, P['rollouts'])
     return acc
 
+def finetune_config(cfg: dict, seed: int = 0):
+    "The `TrainConfig` correction checkpoints are fine-tuned with (the 'subsequent' stage): `variants.finetune` over the defaults."
+    from route2step.sft import TrainConfig
+    return TrainConfig(seed=seed, **variant_settings(cfg)['finetune'])
+
 def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force: bool = False) -> dict:
     "Fine-tune correction checkpoint `name` (see `CHECKPOINTS`); cached by its settings and sample counts."
     from route2step.sft import read_samples, train_sft, TrainConfig, stage_settings
@@ -206,7 +212,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
         from route2step.sft import profile_feature_store, cache_sample_features
         features = profile_feature_store(root, cfg, model, fs, st['image_size'])
         cache_sample_features(features, samples, progress)
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **V['finetune']), template=TEMPLATES[st['template']],
+    res = train_sft(model, proc, samples, fs, out, finetune_config(cfg, st['seed']), template=TEMPLATES[st['template']],
                     progress=progress, features=features)
     fs.close()
     hist = json.loads(h.read_text()) if h.exists() else {}
