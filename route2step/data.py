@@ -21,9 +21,10 @@ from .core import (Alignment, Episode, Trajectory, MOVE_FORWARD, STOP, TURN_LEFT
                              TURN_ANGLE_DEG, SUCCESS_DISTANCE_M, atomic_write, wrap_angle)
 
 # %% auto #0
-__all__ = ['DataError', 'read_json', 'write_json', 'episode_from_record', 'episode_to_record', 'EpisodeSet', 'read_episodes',
-           'write_episodes', 'GroundTruth', 'gt_from_record', 'read_gt', 'gt_to_record', 'write_gt',
-           'gt_from_trajectory', 'reconstruct_trajectory', 'Split', 'gt_path_for', 'load_split', 'SubPathAnnotation',
+__all__ = ['RXR_LANGUAGES', 'RXR_ENGLISH', 'RXR_GT_TURN_DEG', 'DataError', 'read_json', 'write_json', 'episode_from_record',
+           'episode_to_record', 'EpisodeSet', 'read_episodes', 'write_episodes', 'GroundTruth', 'gt_from_record',
+           'read_gt', 'gt_to_record', 'write_gt', 'gt_from_trajectory', 'reconstruct_trajectory', 'split_turns',
+           'Split', 'gt_path_for', 'load_split', 'rxr_split_paths', 'load_rxr_split', 'SubPathAnnotation',
            'Annotations', 'read_fgr2r', 'read_landmark_rxr', 'JoinResult', 'join_annotations']
 
 # %% ../nbs/01_data.ipynb #fbfbcbda
@@ -243,6 +244,16 @@ def reconstruct_trajectory(episode: Episode, gt: GroundTruth, *, start_tol: floa
     return Trajectory(episode.episode_id, gt.locations[fwd_before], np.atleast_1d(headings), acts)
 
 # %% ../nbs/01_data.ipynb #b05b8d79
+def split_turns(traj: Trajectory, factor: int, turn_deg: float = TURN_ANGLE_DEG) -> Trajectory:
+    "The trajectory with every turn of `factor`·`turn_deg` made as `factor` turns of `turn_deg` (positions unchanged)."
+    if factor == 1: return traj
+    P, H, A, fine = [], [], [], math.radians(turn_deg)
+    for t in range(traj.T):
+        a = int(traj.actions[t])
+        n, s = (factor, 1 if a == TURN_LEFT else -1) if a in (TURN_LEFT, TURN_RIGHT) else (1, 0)
+        for i in range(n): P.append(traj.positions[t]); H.append(float(wrap_angle(traj.headings[t] + s * i * fine))); A.append(a)
+    return Trajectory(traj.episode_id, np.array(P), np.array(H), np.array(A))
+
 @dataclass
 class Split:
     "A split: its episodes, gt records and rebuilt trajectories (keyed by episode id)."
@@ -250,6 +261,7 @@ class Split:
     gt: dict[str, GroundTruth]
     trajectories: dict[str, Trajectory]
     missing_gt: list[str]
+    dropped_languages: dict = field(default_factory=dict)   # language → episodes left out by `languages`
 
     @property
     def is_test(self) -> bool:
@@ -262,22 +274,54 @@ def gt_path_for(episodes_path: str | os.PathLike) -> Path:
     stem = p.name[:-len('.json.gz')] if p.name.endswith('.json.gz') else p.stem
     return p.with_name(f"{stem}_gt.json.gz")
 
-def load_split(episodes_path: str | os.PathLike, gt_path: str | os.PathLike | None = None) -> Split:
-    "Read an episodes file and its gt (default: the `_gt.json.gz` beside it) and rebuild every trajectory."
+def load_split(episodes_path: str | os.PathLike, gt_path: str | os.PathLike | None = None, *,
+               languages: Sequence[str] | None = None, gt_turn_deg: float = TURN_ANGLE_DEG) -> Split:
+    """Read an episodes file and its gt (default: the `_gt.json.gz` beside it) and rebuild every trajectory.
+    `languages`: keep only episodes whose `instruction.language` is one of them (RxR-CE). `gt_turn_deg`: the turn angle
+    of the gt actions (RxR-CE: 30°); each turn is then split into 15° turns (`split_turns`), the evaluation's action space."""
     import dataclasses
     eps = read_episodes(episodes_path)
+    dropped = {}
+    if languages is not None:
+        keep = set(languages)
+        dropped = dict(Counter(str(e.language) for e in eps if e.language not in keep))
+        eps = EpisodeSet([e for e in eps if e.language in keep], eps.extra, eps.path)
+    factor = gt_turn_deg / TURN_ANGLE_DEG
+    if factor < 1 or abs(factor - round(factor)) > 1e-9:
+        raise ValueError(f"gt_turn_deg must be a whole multiple of {TURN_ANGLE_DEG}°, got {gt_turn_deg}")
     gt_path = Path(gt_path) if gt_path is not None else gt_path_for(episodes_path)
     if len(eps) and not any(e.has_goal for e in eps) and not gt_path.exists():
-        return Split(eps, {}, {}, [e.episode_id for e in eps])          # a test split: run it, nothing to score
+        return Split(eps, {}, {}, [e.episode_id for e in eps], dropped)  # a test split: run it, nothing to score
     gts = read_gt(gt_path)
+    if languages is not None: gts = {e.episode_id: gts[e.episode_id] for e in eps if e.episode_id in gts}
     trajs, missing, with_gt = {}, [], []
     for e in eps:
         g = gts.get(e.episode_id)
         if g is None: missing.append(e.episode_id); with_gt.append(e); continue
-        try: trajs[e.episode_id] = reconstruct_trajectory(e, g)
+        try: trajs[e.episode_id] = split_turns(reconstruct_trajectory(e, g, turn_deg=gt_turn_deg), int(round(factor)))
         except ValueError as err: raise DataError(f"{gt_path}: {err}") from None
         with_gt.append(dataclasses.replace(e, gt_locations=g.locations))
-    return Split(EpisodeSet(with_gt, eps.extra, eps.path), gts, trajs, missing)
+    return Split(EpisodeSet(with_gt, eps.extra, eps.path), gts, trajs, missing, dropped)
+
+# %% ../nbs/01_data.ipynb #8092afc3
+RXR_LANGUAGES = ('en-US', 'en-IN', 'hi-IN', 'te-IN')
+RXR_ENGLISH = ('en-US', 'en-IN')          # VLN-CE's English RxR-CE task (rxr_vlnce_english_task.yaml)
+RXR_GT_TURN_DEG = 30.0                     # RxR-CE's gt action space (TURN_ANGLE: 30)
+
+def rxr_split_paths(dataset_dir: str | os.PathLike, split: str, role: str = 'guide') -> tuple[Path, Path]:
+    "(episodes, gt) files of an RxR-CE split: `<dataset_dir>/{split}/{split}_{role}.json.gz` and `..._{role}_gt.json.gz`."
+    if role not in ('guide', 'follower'): raise ValueError(f"RxR-CE role must be 'guide' or 'follower', got {role!r}")
+    d = Path(dataset_dir) / split
+    return d / f"{split}_{role}.json.gz", d / f"{split}_{role}_gt.json.gz"
+
+def load_rxr_split(dataset_dir: str | os.PathLike, split: str, *, role: str = 'guide', languages: Sequence[str] | None = RXR_ENGLISH,
+                   gt_turn_deg: float = RXR_GT_TURN_DEG) -> Split:
+    "An RxR-CE split (the English guide episodes by default) with its trajectories in the 15° action space."
+    ep_path, gt_path = rxr_split_paths(dataset_dir, split, role)
+    if not ep_path.exists(): raise DataError(f"{ep_path}: no RxR-CE {split} {role} episodes (expected RxR_VLNCE_v0's {split}/{split}_{role}.json.gz)")
+    bad = sorted(set(languages or ()) - set(RXR_LANGUAGES))
+    if bad: raise ValueError(f"unknown RxR language(s) {bad}; RxR has {', '.join(RXR_LANGUAGES)}")
+    return load_split(ep_path, gt_path, languages=languages, gt_turn_deg=gt_turn_deg)
 
 # %% ../nbs/01_data.ipynb #aeb47ad5
 @dataclass(frozen=True)

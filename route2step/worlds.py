@@ -22,10 +22,10 @@ from . import navgrid as ng
 
 # %% auto #0
 __all__ = ['TURN_WORDS', 'EXIT_WORDS', 'ENTER_WORDS', 'FROM_TO_WORDS', 'WALK_WORDS', 'ACROSS_WORDS', 'UP_WORDS', 'DOWN_WORDS',
-           'STOP_LM_WORDS', 'STOP_ROOM_WORDS', 'WORLD_PRESETS', 'SPLITS', 'Route', 'landmark_goal', 'sample_route',
-           'field_value_at', 'RouteEvents', 'route_events', 'segment_route', 'describe_segment', 'describe_route',
-           'tokens', 'reference_viewpoints', 'WorldPreset', 'house_plan', 'generator_version', 'build_world',
-           'read_steps']
+           'STOP_LM_WORDS', 'STOP_ROOM_WORDS', 'WORLD_PRESETS', 'SPLITS', 'RXR_WORLD_LANGUAGES',
+           'RXR_WORLD_GT_TURN_DEG', 'Route', 'landmark_goal', 'sample_route', 'field_value_at', 'RouteEvents',
+           'route_events', 'segment_route', 'describe_segment', 'describe_route', 'tokens', 'reference_viewpoints',
+           'WorldPreset', 'house_plan', 'generator_version', 'rxr_records', 'build_world', 'read_steps']
 
 # %% ../nbs/15_worlds.ipynb #d8df4319
 @dataclass
@@ -301,6 +301,26 @@ def generator_version() -> str:
     for m in (route2step.houses, route2step.worlds, route2step.navgrid): h.update(Path(m.__file__).read_bytes())
     return h.hexdigest()[:16]
 
+RXR_WORLD_LANGUAGES = ('en-US', 'en-IN', 'hi-IN')   # cycled over the episodes (the text stays English; the tag is what the subset reads)
+RXR_WORLD_GT_TURN_DEG = 15.0                          # the world's gt is in the 15° action space (RxR-CE's own is 30°)
+
+def rxr_records(eps: Sequence[Episode], steps: Sequence[dict], fg: dict) -> tuple[list[Episode], list[dict]]:
+    """The split's episodes in RxR-CE's form (string ids, `instruction_id`, `language`, `info.role`: guide) and, for the
+    English ones, Landmark-RxR-format sub-path records (`instruction_id`, `path`, `sub_paths`, `sub_instructions`)."""
+    import dataclasses
+    from route2step.data import RXR_ENGLISH
+    rx, lm = [], []
+    for e, st in zip(eps, steps):
+        f = fg[int(e.trajectory_id)]
+        lang = RXR_WORLD_LANGUAGES[int(e.episode_id) % len(RXR_WORLD_LANGUAGES)]
+        r = dataclasses.replace(e, instruction_id=str(e.episode_id), language=lang, geodesic_distance=None, info={'role': 'guide'},
+                                instruction_extra={}, extra={})
+        rx.append(r)
+        if lang in RXR_ENGLISH:                      # Landmark-RxR annotates the English guide instructions
+            lm.append({'instruction_id': r.instruction_id, 'scan': f['scan'], 'path': f['path'], 'instruction': e.instruction_text,
+                       'sub_instructions': list(st['sub_instructions']), 'sub_paths': [f['path'][a - 1:b] for a, b in f['chunk_view'][0]]})
+    return rx, lm
+
 def build_world(out_dir: str | Path, preset: str | WorldPreset = 'embedded', seed: int = 0, progress: bool = True,
                 force: bool = False) -> dict:
     "Generate houses and splits into `out_dir` (see the module description); returns the summary written to world.json."
@@ -313,6 +333,7 @@ def build_world(out_dir: str | Path, preset: str | WorldPreset = 'embedded', see
     if not force and (out / 'world.json').exists():
         done = json.loads((out / 'world.json').read_text())
         files = [out / 'datasets' / 'R2R_embedded' / s / f"{s}{x}" for s in SPLITS for x in ('.json.gz', '_gt.json.gz', '_steps.json')]
+        files += [out / 'datasets' / 'RxR_embedded' / s / f"{s}_guide{x}" for s in SPLITS for x in ('.json.gz', '_gt.json.gz')]
         if ((done.get('generator'), done.get('seed'), done.get('preset_values')) == (version, seed, json.loads(json.dumps(asdict(preset))))
                 and all(f.exists() for f in files)):
             return done                                        # already built by this code with these settings
@@ -373,6 +394,11 @@ def build_world(out_dir: str | Path, preset: str | WorldPreset = 'embedded', see
         write_json(d / f"{split}_steps.json", steps)
         fg_list = [{**v, 'new_instructions': repr(v['new_instructions'])} for v in fg.values()]
         write_json(out / 'datasets' / 'FGR2R_embedded' / f"FGR2R_{split}.json", fg_list)
+        rx_eps, lm = rxr_records(eps, steps, fg)
+        rx = out / 'datasets' / 'RxR_embedded' / split
+        write_episodes(rx / f"{split}_guide.json.gz", rx_eps)
+        write_gt(rx / f"{split}_guide_gt.json.gz", gts)
+        write_json(out / 'datasets' / 'Landmark-RxR_embedded' / f"landmark_rxr_{split}.json", lm)
         summary['splits'][split] = {'episodes': len(eps), 'routes': len(records[split]),
                                     'houses': len({r['scene_id'] for r in records[split]})}
     with atomic_write(out / 'world.json') as f: json.dump(summary, f, indent=1)

@@ -50,10 +50,13 @@ def test_splits_load_and_replay_exactly(world):
 def test_stats_describes_the_world(world):
     r = subprocess.run([EXE, 'stats', '--roots', str(world / 'datasets'), '--json'], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    rows = {row['split']: row for row in json.loads(r.stdout)}
-    assert set(rows) == set(SPLITS)
-    for row in rows.values():
-        assert row['dataset'] == 'R2R_embedded' and row['annotated'] == row['episodes'] == row['gt_trajectories']
+    rows = {(row['dataset'], row['split']): row for row in json.loads(r.stdout)}
+    assert set(rows) == {('R2R_embedded', s) for s in SPLITS} | {('RxR_embedded', f'{s}_guide') for s in SPLITS}
+    for (dataset, split), row in rows.items():
+        assert row['episodes'] == row['gt_trajectories'] > 0
+        if dataset == 'R2R_embedded': assert row['annotation'] == 'fgr2r' and row['annotated'] == row['episodes']
+        else:                         # Landmark-RxR annotates the English guide instructions only (2 of every 3 here)
+            assert row['annotation'] == 'landmark_rxr' and 0 < row['annotated'] < row['episodes']
 
 
 def test_a_second_build_is_a_no_op(world):
