@@ -16,6 +16,8 @@ oversized body, out-of-order frame) inside a live trial. At the time limit each 
   trials_started / trials_logged      sessions opened by the robots / trial logs the server wrote
   incomplete_logs                     trial logs without start, every frame in order and one end line (must be 0)
   abandoned_closed                    the vanished robot's trial closed as `abandoned` after the TTL (must be true)
+  auth / unauthenticated_rejected     each N is run twice, without and with a bearer token (the server's --no-auth, then
+                                      $ROUTE2STEP_TOKEN); with the token, requests without one must all be 401
 Run: make bench, or python bench/server.py [--robots 1 4] [--seconds 60]."""
 import argparse, json, multiprocessing as mp, os, signal, socket, subprocess, sys, tempfile, time
 from pathlib import Path
@@ -23,12 +25,12 @@ from pathlib import Path
 import numpy as np
 
 
-def robot(idx, url, world, deadline, out):
+def robot(idx, url, world, deadline, out, token=None):
     "One simulated robot: trials back to back until the deadline; per-frame (latency ms, replanned) and errors."
     import httpx
     from route2step.data import load_split
     from route2step.embedded import EmbeddedEnv
-    from route2step.robot import SimulatedDriver, run_trial, ServerError
+    from route2step.robot import SimulatedDriver, run_trial, ServerError, robot_client
     from route2step.variants import pick_episodes
     sp = load_split(Path(world) / 'datasets' / 'R2R_embedded' / 'val_unseen' / 'val_unseen.json.gz')
     eps = pick_episodes(sp.episodes, 25)
@@ -44,7 +46,7 @@ def robot(idx, url, world, deadline, out):
     rec = {'latencies': [], 'replanned': [], 'errors': [], 'sessions': [], 'trials': 0, 'aborted': 0}
     def seen(reply, ms): rec['latencies'].append(ms); rec['replanned'].append(bool(reply['replanned']))
     k = idx
-    with httpx.Client(base_url=url, timeout=60) as http:
+    with robot_client(url, token, timeout=60) as http:
         while time.time() < deadline:
             e = eps[k % len(eps)]; k += 7
             try:
@@ -59,14 +61,19 @@ def robot(idx, url, world, deadline, out):
     Path(out).write_text(json.dumps(rec))
 
 
-def misbehaving(url, world, out):
+def misbehaving(url, world, out, token=None):
     "A robot that vanishes mid-trial, and one that sends malformed requests inside a live trial."
     import httpx
     from route2step.deploy import encode_jpeg
     rng = np.random.default_rng(0)
     frame = encode_jpeg((rng.random((96, 128, 3)) * 255).astype(np.uint8))
-    rec = {'vanished': None, 'rejections': [], 'errors': []}
-    with httpx.Client(base_url=url, timeout=60) as c:
+    rec = {'vanished': None, 'rejections': [], 'errors': [], 'unauthenticated': []}
+    if token:                                                        # no token, a wrong one: 401, whatever the request
+        with httpx.Client(base_url=url, timeout=60) as c:
+            for h in ({}, {'Authorization': 'Bearer not-the-token-0123456789'}):
+                rec['unauthenticated'] += [c.post('/sessions', json={'instruction': 'Go.'}, headers=h).status_code,
+                                           c.post('/sessions/x/frames', params={'frame_index': 0}, content=frame, headers={'content-type': 'image/jpeg', **h}).status_code]
+    with httpx.Client(base_url=url, timeout=60, headers={'Authorization': f'Bearer {token}'} if token else {}) as c:
         sid = c.post('/sessions', json={'instruction': 'Walk to the kitchen and stop by the table.', 'robot_id': 'vanishes'}).json()['session_id']
         for i in range(3): c.post(f'/sessions/{sid}/frames', params={'frame_index': i}, content=frame, headers={'content-type': 'image/jpeg'})
         rec['vanished'] = sid                                        # ... and never ends it
@@ -88,40 +95,44 @@ def free_port():
     with socket.socket() as s: s.bind(('127.0.0.1', 0)); return s.getsockname()[1]
 
 
-def run(n_robots, seconds, root, world, models, tmp, ttl=3.0):
-    from route2step.deploy import read_trials, check_trial_log
-    log_dir, port = tmp / f'logs-{n_robots}', free_port()
+def run(n_robots, seconds, root, world, models, tmp, ttl=3.0, auth=False):
+    from route2step.deploy import read_trials, check_trial_log, trial_log_paths
+    import secrets
+    tag = f"{n_robots}{'-auth' if auth else ''}"
+    token = secrets.token_urlsafe(32) if auth else None
+    log_dir, port = tmp / f'logs-{tag}', free_port()
     url = f'http://127.0.0.1:{port}'
     srv = subprocess.Popen([sys.executable, '-m', 'route2step.cli', 'serve', '--profile', 'embedded', '--models', str(models),
                             '--method', 'level_separated', '--port', str(port), '--log-dir', str(log_dir), '--ttl', str(ttl), '--verdict-ttl', str(ttl),
-                            '--max-steps', '150'], cwd=root, stdout=open(tmp / f'server-{n_robots}.log', 'w'), stderr=subprocess.STDOUT)
+                            '--max-steps', '150'] + ([] if auth else ['--no-auth']), cwd=root, stdout=open(tmp / f'server-{tag}.log', 'w'),
+                           stderr=subprocess.STDOUT, env={**os.environ, 'ROUTE2STEP_TOKEN': token or ''})
     import httpx
     t0 = time.time()
     while True:
         try:
             if httpx.get(url + '/health', timeout=1).status_code == 200: break
         except httpx.HTTPError: pass
-        if srv.poll() is not None or time.time() - t0 > 120: raise RuntimeError(f"server did not start: {(tmp / f'server-{n_robots}.log').read_text()[-3000:]}")
+        if srv.poll() is not None or time.time() - t0 > 120: raise RuntimeError(f"server did not start: {(tmp / f'server-{tag}.log').read_text()[-3000:]}")
         time.sleep(0.2)
     ctx = mp.get_context('spawn')
     start = time.time(); deadline = start + seconds
-    procs = [ctx.Process(target=robot, args=(i, url, str(world), deadline, str(tmp / f'r{n_robots}-{i}.json'))) for i in range(n_robots)]
-    procs.append(ctx.Process(target=misbehaving, args=(url, str(world), str(tmp / f'm{n_robots}.json'))))
+    procs = [ctx.Process(target=robot, args=(i, url, str(world), deadline, str(tmp / f'r{tag}-{i}.json'), token)) for i in range(n_robots)]
+    procs.append(ctx.Process(target=misbehaving, args=(url, str(world), str(tmp / f'm{tag}.json'), token)))
     for p in procs: p.start()
     for p in procs: p.join()
     wall = time.time() - start
     time.sleep(ttl + 2)                                              # the reaper closes the vanished robot's trial
-    health = httpx.get(url + '/health', timeout=5).json()
+    health = httpx.get(url + '/health', timeout=5, headers={'Authorization': f'Bearer {token}'} if auth else {}).json()
     srv.send_signal(signal.SIGINT); srv.wait(timeout=60)
-    R = [json.loads((tmp / f'r{n_robots}-{i}.json').read_text()) for i in range(n_robots)]
-    M = json.loads((tmp / f'm{n_robots}.json').read_text())
+    R = [json.loads((tmp / f'r{tag}-{i}.json').read_text()) for i in range(n_robots)]
+    M = json.loads((tmp / f'm{tag}.json').read_text())
     lat = np.array([x for r in R for x in r['latencies']]); rep = np.array([x for r in R for x in r['replanned']], bool)
-    logs = [f for f in log_dir.glob('*.jsonl') if f.name != 'trials.jsonl']
+    logs = trial_log_paths(log_dir)
     ends = {e['session_id']: e for e in read_trials(log_dir)}
     incomplete = [p for f in logs for p in check_trial_log(f)]
     sessions = [s for r in R for s in r['sessions']]
     pct = lambda a, q: round(float(np.percentile(a, q)), 2) if len(a) else None
-    return {'robots': n_robots, 'seconds': round(wall, 1), 'requests': int(len(lat)), 'requests_per_s': round(len(lat) / wall, 1),
+    return {'robots': n_robots, 'auth': auth, 'seconds': round(wall, 1), 'requests': int(len(lat)), 'requests_per_s': round(len(lat) / wall, 1),
             'latency_ms_p50': pct(lat, 50), 'latency_ms_p95': pct(lat, 95), 'latency_ms_p99': pct(lat, 99),
             'replan_latency_ms_p50': pct(lat[rep], 50), 'replan_latency_ms_p95': pct(lat[rep], 95),
             'other_latency_ms_p50': pct(lat[~rep], 50), 'replanning_rounds': int(rep.sum()),
@@ -132,6 +143,8 @@ def run(n_robots, seconds, root, world, models, tmp, ttl=3.0):
             'incomplete_logs': len(incomplete), 'incomplete_examples': incomplete[:3],
             'completed_trials_logged': all(s in ends for s in sessions),
             'abandoned_closed': ends.get(M['vanished'], {}).get('outcome') == 'abandoned',
+            'unauthenticated_rejected': (all(x == 401 for x in M['unauthenticated']) and len(M['unauthenticated']) == 4) if auth else None,
+            'rejects_logged': health.get('rejects_logged'),
             'outcomes': {o: sum(e['outcome'] == o for e in ends.values()) for o in ('success', 'failure', 'aborted', 'abandoned', 'interrupted')}}
 
 
@@ -155,13 +168,14 @@ if __name__ == '__main__':
         for s, n in ((0, 'mia+S'), (1, 'mag+G')): save_checkpoint(*build_tiny([e.instruction_text for e in sp.episodes], 'embedded', seed=s), models / n / 'final')
         kind = 'freshly initialised tiny models'
     fig = {'models': kind, 'frames': '128x96 JPEG (quality 90), resized by the server to 64x48', 'runs': []}
-    for n in args.robots:
-        r = run(n, args.seconds, root, world, models, tmp)
+    for n, auth in [(n, auth) for n in args.robots for auth in (False, True)]:      # the same N without, then with the token
+        r = run(n, args.seconds, root, world, models, tmp, auth=auth)
         fig['runs'].append(r)
-        print(f"{n} robot(s): {r['requests_per_s']} requests/s, p50 {r['latency_ms_p50']} ms, p95 {r['latency_ms_p95']} ms "
-              f"(re-planning p50 {r['replan_latency_ms_p50']} ms), errors {r['errors']}, {r['trials_logged']} trial logs, "
-              f"{r['incomplete_logs']} incomplete, abandoned closed {r['abandoned_closed']}", flush=True)
+        print(f"{n} robot(s), {'with' if auth else 'without'} token: {r['requests_per_s']} requests/s, p50 {r['latency_ms_p50']} ms, "
+              f"p95 {r['latency_ms_p95']} ms (re-planning p50 {r['replan_latency_ms_p50']} ms), errors {r['errors']}, "
+              f"{r['trials_logged']} trial logs, {r['incomplete_logs']} incomplete, abandoned closed {r['abandoned_closed']}", flush=True)
     path = write_bench('server', fig, out_dir=root / 'results' / 'bench',
-                       goals={'errors': '0', 'incomplete_logs': '0', 'rejections_all_4xx': 'true', 'abandoned_closed': 'true'},
+                       goals={'errors': '0', 'incomplete_logs': '0', 'rejections_all_4xx': 'true', 'abandoned_closed': 'true',
+                              'unauthenticated_rejected': 'true (runs with auth)'},
                        notes='2-core CPU; server and robots share the cores (robots render their frames)')
     print(f'-> {path}')

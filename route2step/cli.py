@@ -705,20 +705,36 @@ def cmd_transfer(args) -> int:
     return 0
 
 # %% ../nbs/90_cli.ipynb #fa7280ef
+_LOOPBACK = ('127.0.0.1', 'localhost', '::1')
+
 def cmd_serve(args) -> int:
-    from route2step.deploy import ServerConfig, load_agent_factory, serve
+    from dataclasses import fields
+    from route2step.deploy import ServerConfig, Tokens, load_agent_factory, serve, server_tokens
+    if bool(args.ssl_certfile) != bool(args.ssl_keyfile): raise ValueError('TLS needs both --ssl-certfile and --ssl-keyfile')
+    if args.no_auth and args.host not in _LOOPBACK:
+        raise ValueError(f'--no-auth is only for a server on loopback (--host 127.0.0.1), not on {args.host}')
+    tokens, source = (None, 'none') if args.no_auth else server_tokens(args.token_file)
     root, cfg = _repo_and_profile(args)
     s = cfg.get('sft') or {}
     models = _abs(root, args.models) if args.models else root / cfg['run_dir'] / 'models'
     make, info = load_agent_factory(models, args.method, s.get('template', 'compact'))
     log_dir = _abs(root, args.log_dir) if args.log_dir else root / cfg['run_dir'] / 'deploy' / 'served' / args.method
-    conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir),
-                        session_ttl_s=args.ttl, verdict_ttl_s=args.verdict_ttl, max_sessions=args.max_sessions, max_steps=args.max_steps,
-                        max_frame_bytes=args.max_frame_bytes)
-    print(f"route2step serve: {args.method} ({info['agent']}, checkpoints {models}) on http://{args.host}:{args.port}; "
+    limits = {f.name: getattr(args, f.name) for f in fields(ServerConfig) if hasattr(args, f.name)}
+    conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir), **limits)
+    scheme = 'https' if args.ssl_certfile else 'http'
+    print(f"route2step serve: {args.method} ({info['agent']}, checkpoints {models}) on {scheme}://{args.host}:{args.port}; "
           f"trial logs -> {log_dir}; GET /health; Ctrl-C stops (open trials are closed as interrupted)", flush=True)
-    reg = serve(make, conf, method=args.method, info=info, host=args.host, port=args.port, log_level=args.log_level)
-    print(f"route2step serve: stopped; {reg.trials_logged} trial(s) logged in {log_dir}")
+    if source == 'generated':
+        print(f"route2step serve: no --token-file or $ROUTE2STEP_TOKEN; this run's token (shown once; give it to the robot as "
+              f"ROUTE2STEP_TOKEN or in a --token-file): {tokens[0]}", flush=True)
+    elif tokens: print(f'route2step serve: bearer tokens from {source} ({len(tokens)})', flush=True)
+    else: print('route2step serve: no authentication (--no-auth, loopback only)', flush=True)
+    if args.host not in _LOOPBACK and not args.ssl_certfile:
+        print(f'route2step serve: warning: plain HTTP on {args.host}: the token and the frames cross the network unencrypted; '
+              'use --ssl-certfile/--ssl-keyfile', file=sys.stderr, flush=True)
+    reg = serve(make, conf, method=args.method, info=info, host=args.host, port=args.port, log_level=args.log_level,
+                tokens=Tokens(tokens) if tokens else None, ssl_certfile=args.ssl_certfile, ssl_keyfile=args.ssl_keyfile)
+    print(f"route2step serve: stopped; {reg.trials_logged} trial(s) logged in {log_dir}, {reg.rejects_logged} request(s) refused")
     return 0
 
 def _metadata(items: Sequence[str] | None) -> dict:
@@ -731,8 +747,9 @@ def _metadata(items: Sequence[str] | None) -> dict:
 
 def cmd_robot(args) -> int:
     import httpx
-    from route2step.robot import SimulatedDriver, Go2D455Driver, Go2Settings, run_trial, ServerError
+    from route2step.robot import SimulatedDriver, Go2D455Driver, Go2Settings, run_trial, ServerError, client_token, robot_client
     meta = _metadata(args.metadata)
+    token = client_token(args.token_file)
     if args.driver == 'go2':
         if not args.instruction: raise ValueError("--driver go2 needs --instruction (the route instruction to follow)")
         drv = None
@@ -762,9 +779,13 @@ def cmd_robot(args) -> int:
         closers = [env.close]
     failed = 0
     try:
-        with httpx.Client(base_url=args.server, timeout=args.timeout) as http:
-            try: http.get('/health').raise_for_status()
+        with robot_client(args.server, token, args.ca_file, args.timeout) as http:
+            try: h = http.get('/health')
             except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {args.server} ({ex}); start one with `route2step serve`") from None
+            if h.status_code == 401:
+                raise ValueError(f'the server at {args.server} refused the token (401): give the one it was started with '
+                                 '(--token-file or $ROUTE2STEP_TOKEN)')
+            if h.status_code != 200: raise ValueError(f'the server at {args.server} answered /health with {h.status_code}')
             for instr, drv_k, m in trials():
                 try:
                     r = run_trial(http, drv_k, instr, task_id=args.task_id or m.get('episode_id', ''), robot_id=args.robot_id,
@@ -1034,18 +1055,27 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument('--models', help='checkpoint folder (default runs/<profile>/models)')
     se.add_argument('--host', default='127.0.0.1', help='address to listen on (0.0.0.0 to accept the robot over the network)')
     se.add_argument('--port', type=int, default=8765); se.add_argument('--log-dir', help='trial logs (default runs/<profile>/deploy/served/<method>)')
-    se.add_argument('--ttl', type=float, default=120.0, help='seconds without a request after which a trial is closed as abandoned')
-    se.add_argument('--verdict-ttl', type=float, default=1800.0, help='the same once the trial has stopped and waits for the verdict (operator)')
-    se.add_argument('--max-sessions', type=int, default=32, help='open sessions at most (each holds its frame history)')
-    se.add_argument('--max-steps', type=int, default=500)
-    se.add_argument('--max-frame-bytes', type=int, default=2 * 1024 * 1024)
+    se.add_argument('--token-file', help='bearer tokens the server accepts, one a line (default: $ROUTE2STEP_TOKEN, else one is '
+                                         'generated and printed once)')
+    se.add_argument('--no-auth', action='store_true', help='no token needed (only with --host 127.0.0.1)')
+    se.add_argument('--ssl-certfile', help='TLS certificate (PEM): serve HTTPS'); se.add_argument('--ssl-keyfile', help='its private key (PEM)')
+    from dataclasses import fields as _fields
+    from route2step.deploy import ServerConfig as _SC, CONFIG_HELP as _help
+    _flag = {'session_ttl_s': '--ttl', 'verdict_ttl_s': '--verdict-ttl'}
+    for f in _fields(_SC):
+        if f.name in _help:
+            se.add_argument(_flag.get(f.name, '--' + f.name.replace('_', '-')), dest=f.name, type=type(f.default), default=f.default,
+                            help=f'{_help[f.name]} (default %(default)s)')
     se.add_argument('--log-level', default='warning', help='uvicorn log level')
     se.set_defaults(func=cmd_serve)
 
     rb = sub.add_parser('robot', help='run trials against a deployment server (simulated robot on the embedded world, or the GO2 + D455)',
                         description="The robot client loop: frame -> server -> action -> execute, until STOP; then the verdict "
                                     "(the simulator's, or the operator's on the real robot) closes the trial.")
-    rb.add_argument('--server', default='http://127.0.0.1:8765'); rb.add_argument('--driver', choices=['sim', 'go2'], default='sim')
+    rb.add_argument('--server', default='http://127.0.0.1:8765', help='the server URL (https://... when it serves TLS)')
+    rb.add_argument('--driver', choices=['sim', 'go2'], default='sim')
+    rb.add_argument('--token-file', help="the server's bearer token (the file's first; default $ROUTE2STEP_TOKEN)")
+    rb.add_argument('--ca-file', help="CA certificate (PEM) that signed the server's TLS certificate (default: the system's CAs)")
     rb.add_argument('--profile', default='embedded', help='(sim) the profile whose world is simulated')
     rb.add_argument('--split', default='val_unseen'); rb.add_argument('--episode', help='(sim) episode id (default: the first of the split)')
     rb.add_argument('--trials', type=int, default=1, help='trials (sim: each with its own start-heading jitter; go2: you re-place the robot between them)')

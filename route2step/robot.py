@@ -17,7 +17,8 @@ from .core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, FORWARD_STEP_M, TUR
 
 # %% auto #0
 __all__ = ['DEPLOY_DEFAULTS', 'Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver',
-           'TrialResult', 'ServerError', 'run_trial', 'deploy_settings', 'trial_plan', 'simulated_trials']
+           'TrialResult', 'ServerError', 'run_trial', 'client_token', 'robot_client', 'deploy_settings', 'trial_plan',
+           'simulated_trials']
 
 # %% ../nbs/46_robot.ipynb #e072410b
 @dataclass
@@ -239,6 +240,29 @@ def run_trial(http, driver: RobotDriver, instruction: str, *, task_id: str = '',
         res.outcome, res.waypoints_reached = v.outcome, v.waypoints_reached
     return res
 
+# %% ../nbs/46_robot.ipynb #c3d4e5f6
+def client_token(token_file=None, environ=None) -> str | None:
+    "The token a robot sends: the first of `token_file`, else $ROUTE2STEP_TOKEN, else None (a server without tokens)."
+    import os
+    from route2step.deploy import TOKEN_ENV, read_tokens, check_token
+    env = os.environ if environ is None else environ
+    if token_file: return read_tokens(token_file)[0]
+    t = env.get(TOKEN_ENV, '').strip()
+    return check_token(t, f'${TOKEN_ENV}') if t else None
+
+def robot_client(server: str, token: str | None = None, ca_file=None, timeout: float = 60.0):
+    """An `httpx.Client` on the deployment server at `server` that sends `token` as a bearer token and, for an https URL,
+    verifies the server's certificate against `ca_file` (the lab's CA or the server's self-signed certificate; default:
+    the system's CAs)."""
+    import ssl, httpx
+    if ca_file is not None and not Path(ca_file).is_file(): raise ValueError(f'{ca_file}: no such CA file')
+    verify = ssl.create_default_context(cafile=str(ca_file)) if ca_file else True
+    if token is not None and not server.startswith('https://') and not server.split('//')[-1].startswith(('127.', 'localhost', '[::1]')):
+        import warnings
+        warnings.warn(f'sending the token to {server} over plain HTTP: anyone on the network can read it; serve with TLS', stacklevel=2)
+    headers = {'Authorization': f'Bearer {token}'} if token else {}
+    return httpx.Client(base_url=server, headers=headers, verify=verify, timeout=timeout)
+
 # %% ../nbs/46_robot.ipynb #f0a72226
 DEPLOY_DEFAULTS = {'split': 'val_unseen', 'tasks': 5, 'trials': 3, 'heading_jitter_deg': 10.0, 'method': 'level_separated',
                    'controlled': {'task': 0, 'trials': 5, 'methods': ['unified', 'unified+MIA', 'level_separated']},
@@ -294,7 +318,7 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
                             max_steps=D['max_steps'], session_ttl_s=D['session_ttl_s'])
         env = EmbeddedEnv(str(P['world'] / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96),
                           hfov_deg=sensor.get('hfov_deg', 79))
-        with BackgroundServer(make, conf, method=method, info=info) as srv, httpx.Client(base_url=srv.url, timeout=120) as http:
+        with BackgroundServer(make, conf, method=method, info=info) as srv, srv.client(timeout=120) as http:
             for t, e, k in tqdm(todo, desc=f'trials {method}', disable=not progress, unit='trial'):
                 al, tr = steps[e.episode_id], sp.trajectories[e.episode_id]
                 drv = SimulatedDriver(env, e, trajectory=tr, alignment=al, heading_jitter_deg=D['heading_jitter_deg'],

@@ -173,7 +173,7 @@ def test_real_world_tables(smoke_run):
     assert list(sc.columns) == ['Metric', 'frozen unified', 'frozen unified +MIA', 'Route2Step']
     assert all(v.endswith('/ 1') for v in sc.iloc[0, 1:])
     from route2step.deploy import check_trial_log
-    logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name != 'trials.jsonl']
+    logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name not in ('trials.jsonl', 'rejects.jsonl')]
     assert len(logs) >= 5 and all(check_trial_log(f) == [] for f in logs)
     assert (SMOKE / 'figures/realworld_simulated_progress.png').stat().st_size > 5_000
 
@@ -185,26 +185,32 @@ def test_serve_and_robot_commands(smoke_run, tmp_path):
     from route2step.deploy import check_trial_log, read_trials
     with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
     url = f'http://127.0.0.1:{port}'
+    import secrets
+    token = secrets.token_urlsafe(32)
+    env = {**os.environ, 'ROUTE2STEP_TOKEN': token}                    # the server and the robot share it
     srv = subprocess.Popen([EXE, 'serve', '--profile', 'smoke', '--port', str(port), '--log-dir', str(tmp_path / 'logs'), '--max-steps', '6'],
-                           cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                           cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     try:
         t0 = time.time()
         while True:
             try:
-                h = httpx.get(url + '/health', timeout=1)
+                h = httpx.get(url + '/health', timeout=1, headers={'Authorization': f'Bearer {token}'})
                 if h.status_code == 200: break
             except httpx.HTTPError: pass
             assert srv.poll() is None and time.time() - t0 < 120, 'server did not start'
             time.sleep(0.2)
         assert h.json()['method'] == 'level_separated' and h.json()['agent'] == 'Route2StepAgent'
-        r = subprocess.run([EXE, 'robot', '--profile', 'smoke', '--server', url, '--trials', '2'], cwd=REPO, capture_output=True, text=True)
+        r = subprocess.run([EXE, 'robot', '--profile', 'smoke', '--server', url, '--trials', '2'], cwd=REPO, capture_output=True, text=True,
+                           env={k: v for k, v in os.environ.items() if k != 'ROUTE2STEP_TOKEN'})
+        assert r.returncode == 2 and 'refused the token (401)' in r.stderr          # no token: not one trial
+        r = subprocess.run([EXE, 'robot', '--profile', 'smoke', '--server', url, '--trials', '2'], cwd=REPO, capture_output=True, text=True, env=env)
         assert r.returncode == 0, r.stderr[-2000:]
         assert r.stdout.count('trial ') == 2 and 'latency p50' in r.stdout
     finally:
         srv.send_signal(signal.SIGINT)
         out = srv.communicate(timeout=60)[0]
     assert srv.returncode == 0, out[-2000:]
-    assert '2 trial(s) logged' in out
+    assert '2 trial(s) logged' in out and token not in out                # a token it was given is never printed
     ends = read_trials(tmp_path / 'logs')
     assert len(ends) == 2 and all(e['outcome'] in ('success', 'failure') and e['frames_received'] >= 1 for e in ends)
     assert all(check_trial_log(tmp_path / 'logs' / f"{e['session_id']}.jsonl") == [] for e in ends)
