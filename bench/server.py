@@ -16,6 +16,8 @@ oversized body, out-of-order frame) inside a live trial. At the time limit each 
   trials_started / trials_logged      sessions opened by the robots / trial logs the server wrote
   incomplete_logs                     trial logs without start, every frame in order and one end line (must be 0)
   abandoned_closed                    the vanished robot's trial closed as `abandoned` after the TTL (must be true)
+  lookup_requests_per_s / p50 / p95   300 sequential GET /sessions/<unknown id> (404) after the run: the HTTP, token and
+                                      lookup cost alone, without inference
   auth / unauthenticated_rejected     each N is run twice, without and with a bearer token (the server's --no-auth, then
                                       $ROUTE2STEP_TOKEN); with the token, requests without one must all be 401
 Run: make bench, or python bench/server.py [--robots 1 4] [--seconds 60]."""
@@ -122,6 +124,10 @@ def run(n_robots, seconds, root, world, models, tmp, ttl=3.0, auth=False):
     for p in procs: p.join()
     wall = time.time() - start
     time.sleep(ttl + 2)                                              # the reaper closes the vanished robot's trial
+    light = []                                                       # requests without inference: HTTP + token check + lookup
+    with httpx.Client(base_url=url, timeout=10, headers={'Authorization': f'Bearer {token}'} if auth else {}) as c:
+        for i in range(300):
+            t = time.perf_counter(); c.get(f'/sessions/{i:032x}'); light.append(1000 * (time.perf_counter() - t))
     health = httpx.get(url + '/health', timeout=5, headers={'Authorization': f'Bearer {token}'} if auth else {}).json()
     srv.send_signal(signal.SIGINT); srv.wait(timeout=60)
     R = [json.loads((tmp / f'r{tag}-{i}.json').read_text()) for i in range(n_robots)]
@@ -136,6 +142,8 @@ def run(n_robots, seconds, root, world, models, tmp, ttl=3.0, auth=False):
             'latency_ms_p50': pct(lat, 50), 'latency_ms_p95': pct(lat, 95), 'latency_ms_p99': pct(lat, 99),
             'replan_latency_ms_p50': pct(lat[rep], 50), 'replan_latency_ms_p95': pct(lat[rep], 95),
             'other_latency_ms_p50': pct(lat[~rep], 50), 'replanning_rounds': int(rep.sum()),
+            'lookup_requests_per_s': round(len(light) / (sum(light) / 1000), 1), 'lookup_latency_ms_p50': pct(light, 50),
+            'lookup_latency_ms_p95': pct(light, 95),
             'errors': sum(len(r['errors']) for r in R) + len(M['errors']), 'error_messages': [m for r in R for m in r['errors']][:5] + M['errors'][:5],
             'expected_rejections': M['rejections'], 'rejections_all_4xx': all(400 <= x['status'] < 500 for x in M['rejections']),
             'trials_completed': sum(r['trials'] for r in R), 'trials_aborted_at_time_limit': sum(r['aborted'] for r in R),
@@ -159,13 +167,13 @@ if __name__ == '__main__':
     if not (world / 'world.json').exists(): build_world(world, 'embedded', 0, progress=False)
     tmp = Path(tempfile.mkdtemp())
     models = root / 'runs' / 'embedded' / 'models'
-    if all((models / m / 'final' / 'config.json').exists() for m in ('mia+S', 'mag+G')): kind = 'trained embedded checkpoints (mia+S, mag+G)'
+    if all((models / m / 'final' / 'config.json').exists() for m in ('mia+S', 'mag+A')): kind = 'trained embedded checkpoints (mia+S, mag+A)'
     else:
         from route2step.data import load_split
         from route2step.models import build_tiny, save_checkpoint
         sp = load_split(world / 'datasets' / 'R2R_embedded' / 'val_unseen' / 'val_unseen.json.gz')
         models = tmp / 'models'
-        for s, n in ((0, 'mia+S'), (1, 'mag+G')): save_checkpoint(*build_tiny([e.instruction_text for e in sp.episodes], 'embedded', seed=s), models / n / 'final')
+        for s, n in ((0, 'mia+S'), (1, 'mag+A')): save_checkpoint(*build_tiny([e.instruction_text for e in sp.episodes], 'embedded', seed=s), models / n / 'final')
         kind = 'freshly initialised tiny models'
     fig = {'models': kind, 'frames': '128x96 JPEG (quality 90), resized by the server to 64x48', 'runs': []}
     for n, auth in [(n, auth) for n in args.robots for auth in (False, True)]:      # the same N without, then with the token
@@ -173,7 +181,8 @@ if __name__ == '__main__':
         fig['runs'].append(r)
         print(f"{n} robot(s), {'with' if auth else 'without'} token: {r['requests_per_s']} requests/s, p50 {r['latency_ms_p50']} ms, "
               f"p95 {r['latency_ms_p95']} ms (re-planning p50 {r['replan_latency_ms_p50']} ms), errors {r['errors']}, "
-              f"{r['trials_logged']} trial logs, {r['incomplete_logs']} incomplete, abandoned closed {r['abandoned_closed']}", flush=True)
+              f"{r['trials_logged']} trial logs, {r['incomplete_logs']} incomplete, abandoned closed {r['abandoned_closed']}; "
+              f"lookups {r['lookup_requests_per_s']}/s, p50 {r['lookup_latency_ms_p50']} ms, p95 {r['lookup_latency_ms_p95']} ms", flush=True)
     path = write_bench('server', fig, out_dir=root / 'results' / 'bench',
                        goals={'errors': '0', 'incomplete_logs': '0', 'rejections_all_4xx': 'true', 'abandoned_closed': 'true',
                               'unauthenticated_rejected': 'true (runs with auth)'},

@@ -708,8 +708,7 @@ def cmd_transfer(args) -> int:
 _LOOPBACK = ('127.0.0.1', 'localhost', '::1')
 
 def cmd_serve(args) -> int:
-    from dataclasses import fields
-    from route2step.deploy import ServerConfig, Tokens, load_agent_factory, serve, server_tokens
+    from route2step.deploy import CONFIG_HELP, ServerConfig, Tokens, load_agent_factory, serve, server_tokens
     if bool(args.ssl_certfile) != bool(args.ssl_keyfile): raise ValueError('TLS needs both --ssl-certfile and --ssl-keyfile')
     if args.no_auth and args.host not in _LOOPBACK:
         raise ValueError(f'--no-auth is only for a server on loopback (--host 127.0.0.1), not on {args.host}')
@@ -719,7 +718,7 @@ def cmd_serve(args) -> int:
     models = _abs(root, args.models) if args.models else root / cfg['run_dir'] / 'models'
     make, info = load_agent_factory(models, args.method, s.get('template', 'compact'))
     log_dir = _abs(root, args.log_dir) if args.log_dir else root / cfg['run_dir'] / 'deploy' / 'served' / args.method
-    limits = {f.name: getattr(args, f.name) for f in fields(ServerConfig) if hasattr(args, f.name)}
+    limits = {name: getattr(args, name) for name in CONFIG_HELP}          # every limit is an option (see the parser)
     conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir), **limits)
     scheme = 'https' if args.ssl_certfile else 'http'
     print(f"route2step serve: {args.method} ({info['agent']}, checkpoints {models}) on {scheme}://{args.host}:{args.port}; "
