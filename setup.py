@@ -7,6 +7,7 @@ Extras (heavy parts stay optional so that `import route2step` needs only the bas
   probe   all-MiniLM-L6-v2 sentence encoder, shipped as a PyPI package (offline)
   espa    numba, for E-SPA's dynamic program (a numpy fallback runs without it)
   deploy  the deployment server (FastAPI + uvicorn) and its HTTP client (httpx)
+  video   episode videos: imageio with the ffmpeg binary that imageio-ffmpeg bundles
   robot   the GO2 + D455 robot client: pyrealsense2 (Unitree's unitree_sdk2py installs from its GitHub, see README)
   all     everything above
 habitat-sim (the `paper` profile's simulator) has no PyPI wheel: install it with conda, see README.
@@ -36,6 +37,7 @@ extras = {
     'deploy': ['fastapi>=0.110', 'uvicorn>=0.29', 'httpx>=0.27', 'pillow>=10'],
     'robot': ['pyrealsense2>=2.55', 'httpx>=0.27', 'pillow>=10'],
     'vlnce': ['fastdtw==0.3.4'],        # metrics.vlnce_ndtw(..., dtw='fastdtw'): VLN-CE's default DTW
+    'video': ['imageio==2.38.1', 'imageio-ffmpeg==0.8.1', 'pillow>=10'],   # episode videos (H.264 MP4 through imageio's bundled ffmpeg)
 }
 extras['all'] = sorted({r for k, v in extras.items() if k != 'robot' for r in v})   # robot: hardware SDKs, not for 'all'
 

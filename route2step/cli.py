@@ -20,12 +20,12 @@ from . import __version__
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings',
            'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_vision',
-           'cmd_train', 'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'paper_notebooks', 'profile_parameter',
-           'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes', 'recorded_seconds', 'longest_first',
-           'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory', 'real_data_preflight',
-           'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'record_reproduce',
-           'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points', 'point_id',
-           'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+           'cmd_train', 'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'cmd_video', 'cmd_report', 'paper_notebooks',
+           'profile_parameter', 'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes', 'recorded_seconds',
+           'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory',
+           'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds',
+           'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points',
+           'point_id', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -269,8 +269,15 @@ def cmd_variants(args) -> int:
         print(f"{c}: {h.get('correction_samples')} correction + {h.get('replay_samples')} replayed D_E samples [{h.get('seconds', 0):.0f} s]")
     return 0
 
+def _evaluate_videos(root, cfg, records, which: str | None, quiet: bool) -> None:
+    "The episode videos `--video` asks for (failures or all) of one records file."
+    if which in (None, 'none') or not Path(records).exists(): return
+    from route2step.video import profile_videos, videos_dir
+    paths = profile_videos(root, cfg, records, which=which, progress=False)
+    print(f"  videos ({which}): {len(paths)} in {_shown(videos_dir(records), root)}/", flush=True)
+
 def cmd_evaluate(args) -> int:
-    from route2step.variants import evaluate_variant, variant_settings
+    from route2step.variants import evaluate_variant, variant_settings, records_path
     from route2step.metrics import aggregate
     root, cfg = _repo_and_profile(args)
     names = args.variant or variant_settings(cfg)['names']
@@ -285,11 +292,37 @@ def cmd_evaluate(args) -> int:
         elif recs:
             a = aggregate(recs)
             print(f"{n}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
+        _evaluate_videos(root, cfg, records_path(root, cfg, n, args.split), getattr(args, 'video', None), args.quiet)
     if not args.variant and not args.shard and not args.split and cfg.get('world'):   # the action level alone: MAG told the world's true steps
         from route2step.variants import evaluate_true_progress
         recs = evaluate_true_progress(root, cfg, 'mag', workers=args.workers, progress=not args.quiet)
         a = aggregate(recs)
         print(f"mag + true steps: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
+        _evaluate_videos(root, cfg, root / cfg['run_dir'] / 'eval' / 'true_progress_mag.jsonl', getattr(args, 'video', None), args.quiet)
+    return 0
+
+# %% ../nbs/90_cli.ipynb #a32c4abd
+def cmd_video(args) -> int:
+    from route2step.video import profile_videos
+    root, cfg = _repo_and_profile(args)
+    if not args.episode and not args.which: raise ValueError("video: name the episode(s) with --episode ID, or pick many with --which failures|all")
+    paths = profile_videos(root, cfg, _abs(Path.cwd(), args.records), which=args.which or 'all', episode_ids=args.episode,
+                           split=args.split, out_dir=_abs(Path.cwd(), args.out) if args.out else None, force=args.force)
+    for p in paths: print(_shown(p, root))
+    if not paths: print(f"video: {args.records} has no episode to replay ({args.which})")
+    return 0
+
+def cmd_report(args) -> int:
+    from route2step.run_report import write_report, profile_report
+    if args.run_dir:
+        page = write_report(_abs(Path.cwd(), args.run_dir), _abs(Path.cwd(), args.out) if args.out else None, methods=args.methods, pair=args.pair)
+        print(f"report: {page}")
+        return 0
+    if not args.profile: raise ValueError("report: give a RUN_DIR (a run folder with eval/<method>.jsonl) or --profile")
+    root, cfg = _repo_and_profile(args)
+    out = profile_report(root, cfg, progress=not args.quiet)
+    print(f"report: {_shown(out['report'], root)} ({', '.join(out['methods'])}; {len(out['videos'])} episode video(s) in "
+          f"{_shown(root / cfg['run_dir'] / 'videos', root)}/)", flush=True)
     return 0
 
 # %% ../nbs/90_cli.ipynb #6f698094
@@ -564,7 +597,8 @@ def cmd_reproduce(args) -> int:
                 if rc: return rc
     if stages and cfg.get('variants'):
         from route2step.variants import checkpoints_needed, variant_settings, CHECKPOINTS
-        stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True)
+        stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, split=None,
+                                        video='none', force=False, quiet=True)
         rc = timed('rollouts', cmd_rollouts, stage())
         if rc: return rc
         corrections = [c for c in checkpoints_needed(variant_settings(cfg)['names']) if c in CHECKPOINTS]
@@ -576,6 +610,8 @@ def cmd_reproduce(args) -> int:
         for name, f in (('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
             rc = timed(name, f, stage())
             if rc: return rc
+        rc = timed('report', cmd_report, SimpleNamespace(run_dir=None, profile=args.profile, quiet=True))   # videos of a few episodes + the run's page
+        if rc: return rc
     if stages and has_world and cfg.get('deploy'):
         rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
         if rc: return rc
@@ -629,7 +665,7 @@ def cmd_reproduce(args) -> int:
 # code, the paper's reported numbers, the files of the profile's run folder (stage outputs, by size and mtime; a stage
 # that did not recompute leaves them untouched) and of its dataset roots, and the package versions. A notebook whose
 # key and outputs are unchanged since it last ran is not rerun.
-_NOT_INPUTS = ('notebooks', 'sweeps', 'cache', 'logs')
+_NOT_INPUTS = ('notebooks', 'sweeps', 'cache', 'logs', 'videos', 'report')     # videos and the run page are read by no notebook
 
 def file_states(d: Path, skip: Sequence[str] = ()) -> dict[Path, tuple[int, int]]:
     "{file: (size, mtime_ns)} of every file under `d` (top-level folders named in `skip` left out)."
@@ -1008,8 +1044,42 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument('--workers', type=int, help="worker processes on this machine (default: the profile's)")
     ev.add_argument('--split', help="another split than the profile's evaluation split, all its episodes (records in eval/<split>/); "
                                     "a test split (no goals) is not scored and writes VLN-CE's leaderboard file eval/<split>/<variant>_predictions.json")
+    ev.add_argument('--video', choices=['none', 'failures', 'all'], default='none',
+                    help="also write episode videos (replayed from the records) into <run_dir>/videos/<variant>/: none (default), "
+                         "the failed episodes, or all")
     ev.add_argument('--quiet', action='store_true')
     ev.set_defaults(func=cmd_evaluate)
+
+    vd = sub.add_parser('video', help='replay evaluated episodes into MP4 videos (egocentric view, top-down map, the interface at each step)',
+                        description="Replay episodes of a records file (route2step evaluate's eval/<method>.jsonl) in the profile's simulator "
+                                    "and write one MP4 per episode: the egocentric frame, the top-down map with the reference path and the path "
+                                    "so far, and the active sub-instruction, Normal/Recovering, the action chunk and whether MIA re-planned. The "
+                                    "title names the method, episode, outcome and NE. Videos go to <run_dir>/videos/<method>/<episode>.mp4. "
+                                    "Example: route2step video runs/embedded/eval/level_separated.jsonl --episode 57")
+    vd.add_argument('records', metavar='RECORDS.jsonl', help="a records file written by route2step evaluate")
+    vd.add_argument('--episode', nargs='+', metavar='ID', help='episode id(s) to replay')
+    vd.add_argument('--which', choices=['failures', 'all'], help='instead of --episode: every failed episode, or all of them')
+    vd.add_argument('--profile', default='embedded', help='the profile whose world and simulator the records were made in (default: embedded)')
+    vd.add_argument('--split', help="the split the records were evaluated on (default: the profile's evaluation split, or the "
+                                    "folder name for eval/<split>/<method>.jsonl)")
+    vd.add_argument('--out', help='folder of the videos (default <run_dir>/videos/<method>/)')
+    vd.add_argument('--force', action='store_true', help='rewrite videos whose record has not changed')
+    vd.set_defaults(func=cmd_video)
+
+    rp = sub.add_parser('report', help='one self-contained HTML page of a run: episodes per method (sortable, filterable), videos, paired comparison',
+                        description="Write RUN_DIR/report/index.html: a table of every evaluated episode of every method (SR, SPL, NE, nDTW, "
+                                    "collisions, steps) that sorts by any column and filters by method, outcome and text; links to the "
+                                    "episode videos in RUN_DIR/videos/; and the paired comparison of two methods on the episodes both ran. "
+                                    "Static files only: open it in a browser. With --profile instead of RUN_DIR: first the videos of a "
+                                    "few episodes, then the page, for the methods of the profile's report: section (the main results by "
+                                    "default); this is what route2step reproduce runs.")
+    rp.add_argument('run_dir', nargs='?', metavar='RUN_DIR', help='a run folder (records in RUN_DIR/eval/<method>.jsonl, or RUN_DIR/<method>.jsonl)')
+    rp.add_argument('--profile', help="use the profile's run folder and report: section (videos first) instead of RUN_DIR")
+    rp.add_argument('--methods', nargs='+', help='only these methods, in this order (default: every records file)')
+    rp.add_argument('--pair', nargs=2, metavar=('A', 'B'), help='the paired comparison shown first (default: the first two methods)')
+    rp.add_argument('--out', help='the page to write (default RUN_DIR/report/index.html)')
+    rp.add_argument('--quiet', action='store_true')
+    rp.set_defaults(func=cmd_report)
 
     tf = sub.add_parser('transfer', help='cross-policy transfer: frozen policies alone and with the MIA interface injected',
                         description="Evaluate each frozen text-conditioned policy of the profile (default: all) alone and with "

@@ -16,9 +16,10 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
            'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
-           'make_variant_agent', 'collect_rollouts', 'train_checkpoint', 'submission_path', 'evaluate_variant',
-           'evaluate_true_progress', 'make_true_progress_agent', 'released_backend', 'make_released_agent',
-           'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
+           'make_variant_agent', 'collect_rollouts', 'train_checkpoint', 'submission_path', 'records_path',
+           'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
+           'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table',
+           'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -216,6 +217,12 @@ def submission_path(root, cfg: dict, name: str, split: str) -> Path:
     "Where `evaluate_variant` writes a test split's leaderboard file: runs/<profile>/eval/<split>/<variant>_predictions.json(l)."
     return _paths(root, cfg)['eval'] / split / f'{name}_predictions.json'
 
+def records_path(root, cfg: dict, name: str, split: str | None = None) -> Path:
+    "Where `evaluate_variant` (and `route2step evaluate`) keeps a method's records: eval/<name>.jsonl, another split's eval/<split>/<name>.jsonl."
+    P, V = _paths(root, cfg), variant_settings(cfg)
+    if name == RELEASED_METHOD: return P['eval'] / f'{RELEASED_METHOD}.jsonl'      # the released checkpoints: the evaluation split only
+    return P['eval'] / f'{name}.jsonl' if split in (None, V['eval_split']) else P['eval'] / split / f'{name}.jsonl'
+
 def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
                      split: str | None = None) -> list[dict]:
     """Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl.
@@ -236,7 +243,7 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
     make_env = _env_factory(P)
-    out = P['eval'] / f'{name}.jsonl' if own else P['eval'] / split / f'{name}.jsonl'
+    out = records_path(root, cfg, name, split)
     recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
     if sp.is_test and (shard or default_shard())[1] == 1:

@@ -19,9 +19,10 @@ def run(*args, cwd=None, env=None):
 def test_help_lists_every_stage():
     r = run('--help')
     assert r.returncode == 0
-    for cmd in ('stats', 'metrics', 'data', 'reproduce', 'rollouts', 'variants', 'evaluate'):
+    for cmd in ('stats', 'metrics', 'data', 'reproduce', 'rollouts', 'variants', 'evaluate', 'video', 'report'):
         assert cmd in r.stdout
-    for sub in (('stats', '--help'), ('metrics', '--help'), ('data', 'check', '--help'), ('reproduce', '--help')):
+    for sub in (('stats', '--help'), ('metrics', '--help'), ('data', 'check', '--help'), ('reproduce', '--help'), ('video', '--help'),
+                ('report', '--help')):
         r = run(*sub)
         assert r.returncode == 0 and 'usage: route2step' in r.stdout
 

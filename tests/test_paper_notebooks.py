@@ -286,3 +286,22 @@ def test_vision_pretraining_and_the_gate_tables(smoke_run):
     assert n.gate.iloc[0].startswith('MAG with the true active sub-instruction') and len(n) == 4
     m = pd.read_csv(SMOKE / 'tables/main_results.csv')
     assert m.method.str.contains('true active sub-instruction').sum() == 1 and m.episodes.nunique() == 1
+
+
+def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run):
+    "The report stage: videos of a few episodes of each main-results method, and the run's page linking them."
+    from route2step.run_report import check_page, MAIN_RESULTS_METHODS
+    from route2step.video import video_info
+    from route2step.results import read_records
+    run = REPO / 'runs' / 'smoke'
+    page = run / 'report' / 'index.html'
+    assert check_page(page) == []
+    text = page.read_text()
+    for m in MAIN_RESULTS_METHODS:
+        vids = sorted((run / 'videos' / m).glob('*.mp4'))
+        assert len(vids) == 3, (m, vids)                                  # the smoke profile's 3 evaluation episodes
+        recs = {r['episode_id']: r for r in read_records(run / 'eval' / f'{m}.jsonl')}
+        v = vids[0]
+        assert video_info(v)['frames'] == len(recs[v.stem]['positions'])
+        assert f'href="../videos/{m}/{v.name}"' in text
+    assert 'unified → level_separated' in text
