@@ -16,8 +16,8 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
            'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
-           'make_variant_agent', 'collect_rollouts', 'train_checkpoint', 'submission_path', 'records_path',
-           'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
+           'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint', 'submission_path',
+           'records_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
            'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table',
            'ordering']
 
@@ -157,8 +157,10 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     mag = P['models'] / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
     from route2step.results import sha256_file
-    # what made the data: the settings and the MAG weights themselves (not where the repository happens to live)
-    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16]}
+    # what made the data: the settings, the MAG weights themselves (not where the repository happens to live) and the
+    # record format (2: rollouts record who acted, D_A is the executed recovery, each rollout its own seed)
+    key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16],
+           'format': 2}
     if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
     sp, al = _world_split(P, 'train')
     eps = pick_episodes([e for e in sp.episodes if e.episode_id in al], V['rollout_episodes'])
@@ -176,6 +178,11 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     acc = supervision_account(recs, S) | {'key': key}
     write_supervision(S, acc, P['rollouts'])
     return acc
+
+def finetune_config(cfg: dict, seed: int = 0):
+    "The `TrainConfig` correction checkpoints are fine-tuned with (the 'subsequent' stage): `variants.finetune` over the defaults."
+    from route2step.sft import TrainConfig
+    return TrainConfig(seed=seed, **variant_settings(cfg)['finetune'])
 
 def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force: bool = False) -> dict:
     "Fine-tune correction checkpoint `name` (see `CHECKPOINTS`); cached by its settings and sample counts."
@@ -205,7 +212,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
         from route2step.sft import profile_feature_store, cache_sample_features
         features = profile_feature_store(root, cfg, model, fs, st['image_size'])
         cache_sample_features(features, samples, progress)
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **V['finetune']), template=TEMPLATES[st['template']],
+    res = train_sft(model, proc, samples, fs, out, finetune_config(cfg, st['seed']), template=TEMPLATES[st['template']],
                     progress=progress, features=features)
     fs.close()
     hist = json.loads(h.read_text()) if h.exists() else {}
