@@ -9,6 +9,15 @@ run_dir: runs/paper
 data_root: ${ROUTE2STEP_DATA:-data}
 dataset_roots:
   - ${ROUTE2STEP_DATA:-data}/datasets
+# The datasets the tables report (sources.profile_datasets; evaluate / perturb --dataset): R2R-CE (R2R_VLNCE_v1-3 episodes,
+# R2R_VLNCE_v1-3_preprocessed gt, FG-R2R for the MIA probe) and RxR-CE (RxR_VLNCE_v0/{split}/{split}_guide.json.gz and
+# _guide_gt.json.gz: the English guide episodes, en-US and en-IN as VLN-CE's rxr_vlnce_english_task.yaml, the 30-degree gt
+# turns executed as 15-degree ones; Landmark-RxR/*landmark*{split}*.json for the probe and the mapped steps). RxR-CE
+# val_unseen's English subset holds 3,669 episodes; the 99 of scene oLBMNvg9in8 have an unreachable goal and are excluded
+# (metrics: excluded, counted), leaving the paper's 3,570. Tables 1 (RxR-CE val_unseen) and 4 (Landmark-RxR) read these;
+# a dataset whose files are absent leaves its rows out with a note naming the files looked for (data_manifests/rxr_ce.yaml,
+# landmark_rxr.yaml). Training reads R2R-CE only here (the paper also trains on RxR-CE with Landmark-RxR's steps).
+datasets: [r2r, rxr]
 # The paper's evaluation protocol (StreamVLN sensor-action protocol).
 sensor:
   width: 640

@@ -14,12 +14,14 @@ import numpy as np
 import pandas as pd
 
 from .data import (DataError, EpisodeSet, SubPathAnnotation, gt_path_for, join_annotations, read_episodes,
-                             read_fgr2r, read_gt, read_landmark_rxr, reconstruct_trajectory)
+                             read_fgr2r, read_gt, read_landmark_rxr, reconstruct_trajectory, split_turns,
+                             RXR_GT_TURN_DEG)
+from .core import TURN_ANGLE_DEG
 from .metrics import path_length
 
 # %% auto #0
-__all__ = ['STAT_COLUMNS', 'FoundSplit', 'FoundAnnotation', 'discover', 'split_statistics', 'statistics_table',
-           'plot_distributions']
+__all__ = ['GT_TURN_DEG', 'STAT_COLUMNS', 'FoundSplit', 'FoundAnnotation', 'discover', 'gt_turn_deg_of', 'split_statistics',
+           'statistics_table', 'plot_distributions']
 
 # %% ../nbs/06_catalog.ipynb #e32c7a71
 @dataclass
@@ -74,6 +76,12 @@ def discover(roots: Iterable[str | os.PathLike]) -> tuple[list[FoundSplit], list
     return splits, anns
 
 # %% ../nbs/06_catalog.ipynb #3990c084
+GT_TURN_DEG = {'RxR_VLNCE_v0': RXR_GT_TURN_DEG}      # datasets whose gt turns are not 15° (RxR-CE's released gt: 30°)
+
+def gt_turn_deg_of(dataset: str) -> float:
+    "The turn angle of a dataset's gt actions, by its folder name (`GT_TURN_DEG`; 15° otherwise)."
+    return GT_TURN_DEG.get(dataset, TURN_ANGLE_DEG)
+
 def split_statistics(found: FoundSplit, annotations: Sequence[FoundAnnotation] = ()) -> dict:
     "One row of the dataset-statistics table, plus per-episode arrays for the distribution plots (key `_arrays`)."
     eps = read_episodes(found.episodes_path)
@@ -85,9 +93,12 @@ def split_statistics(found: FoundSplit, annotations: Sequence[FoundAnnotation] =
            'geodesic_m': float(geo[np.isfinite(geo)].mean()) if len(geo) else float('nan'),
            'instruction_words': float(words.mean()) if len(eps) else float('nan')}
     frames = np.array([])
+    deg = gt_turn_deg_of(found.dataset)
+    row['gt_turn_deg'] = deg
     if found.gt_path is not None:
         gts = read_gt(found.gt_path)
-        T = [reconstruct_trajectory(e, gts[e.episode_id]).T for e in eps if e.episode_id in gts]
+        f = int(round(deg / TURN_ANGLE_DEG))
+        T = [split_turns(reconstruct_trajectory(e, gts[e.episode_id], turn_deg=deg), f).T for e in eps if e.episode_id in gts]
         frames = np.array(T)
         row |= {'gt_trajectories': len(T), 'frames': float(frames.mean()) if len(T) else float('nan')}
     else:
@@ -109,7 +120,7 @@ def split_statistics(found: FoundSplit, annotations: Sequence[FoundAnnotation] =
     return row
 
 STAT_COLUMNS = ['dataset', 'split', 'episodes', 'scenes', 'path_length_m', 'geodesic_m', 'instruction_words',
-                'gt_trajectories', 'frames', 'annotation', 'annotated', 'sub_instructions']
+                'gt_trajectories', 'gt_turn_deg', 'frames', 'annotation', 'annotated', 'sub_instructions']
 
 def statistics_table(rows: Sequence[dict]) -> pd.DataFrame:
     "The rows of `split_statistics` as a table (the per-episode arrays dropped)."

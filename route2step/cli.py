@@ -195,11 +195,12 @@ def cmd_espa(args) -> int:
 # %% ../nbs/90_cli.ipynb #8b6a6616
 def cmd_perturb(args) -> int:
     from route2step.perturb import build_query_set
-    from route2step.sources import load_profile_split, probe_truth, env_factory
+    from route2step.sources import load_profile_split, probe_truth, env_factory, probe_queries_path
     root, cfg = _repo_and_profile(args)
-    sp = load_profile_split(root, cfg, args.split)
-    truth = probe_truth(root, cfg, args.split)            # the world's true steps, or FG-R2R's mapped onto R2R-CE
-    out = Path(args.out) if args.out else root / cfg['run_dir'] / 'probe' / f"{args.split}_offpath.jsonl"
+    ds = getattr(args, 'dataset', 'r2r')
+    sp = load_profile_split(root, cfg, args.split, ds)
+    truth = probe_truth(root, cfg, args.split, ds)        # the world's true steps, or FG-R2R's / Landmark-RxR's mapped
+    out = Path(args.out) if args.out else probe_queries_path(root, cfg, args.split, ds)
     env = env_factory(root, cfg, render=False)()
     eps = [e for e in sp.episodes if e.episode_id in truth]
     eps = eps[:args.limit] if args.limit else eps
@@ -272,19 +273,19 @@ def cmd_evaluate(args) -> int:
     from route2step.variants import evaluate_variant, variant_settings
     from route2step.metrics import aggregate
     root, cfg = _repo_and_profile(args)
-    names = args.variant or variant_settings(cfg)['names']
+    names, ds = args.variant or variant_settings(cfg)['names'], getattr(args, 'dataset', 'r2r')
     for n in names:
-        recs = evaluate_variant(root, cfg, n, shard=_shard(args.shard), workers=args.workers, progress=not args.quiet, split=args.split)
+        recs = evaluate_variant(root, cfg, n, shard=_shard(args.shard), workers=args.workers, progress=not args.quiet, split=args.split, dataset=ds)
         if recs and not any('NE' in r for r in recs):      # a test split: nothing to score
             from route2step.variants import submission_path
-            sub = submission_path(root, cfg, n, args.split)
+            sub = submission_path(root, cfg, n, args.split, ds)
             where = next((p for p in (sub, sub.with_suffix('.jsonl')) if p.exists()), None)
             print(f"{n}: {len(recs)} episodes of {args.split} (no goals: no metric)"
                   + (f"; leaderboard submission (VLN-CE inference format) in {where}" if where else "; shard records only, no submission"))
         elif recs:
             a = aggregate(recs)
-            print(f"{n}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
-    if not args.variant and not args.shard and not args.split and cfg.get('world'):   # the action level alone: MAG told the world's true steps
+            print(f"{n}{' (' + ds + ')' if ds != 'r2r' else ''}: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
+    if not args.variant and not args.shard and not args.split and ds == 'r2r' and cfg.get('world'):   # the action level alone: MAG told the world's true steps
         from route2step.variants import evaluate_true_progress
         recs = evaluate_true_progress(root, cfg, 'mag', workers=args.workers, progress=not args.quiet)
         a = aggregate(recs)
@@ -544,6 +545,15 @@ def cmd_reproduce(args) -> int:
             else:
                 rc = timed('perturb', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', seed=0, limit=None, out=None, quiet=True))
                 if rc: return rc
+    from route2step.sources import profile_datasets, split_files, annotation_file
+    extra_ds = []                                         # datasets after R2R the profile reports (RxR-CE), where their files are
+    for ds in profile_datasets(cfg)[1:] if stages and cfg.get('variants') else []:
+        try: split_files(root, cfg, 'val_unseen', ds); annotation_file(root, cfg, 'val_unseen', ds)
+        except FileNotFoundError as e: print(f"{ds}: its probe queries and evaluation skipped, and with them its table rows ({e})", flush=True)
+        else: extra_ds.append(ds)
+    for ds in extra_ds:
+        rc = timed(f'perturb {ds}', cmd_perturb, SimpleNamespace(profile=args.profile, split='val_unseen', dataset=ds, seed=0, limit=None, out=None, quiet=True))
+        if rc: return rc
     if stages and (has_world or modules):
         if lanes > 1:
             jobs = {}
@@ -563,7 +573,7 @@ def cmd_reproduce(args) -> int:
                 if rc: return rc
     if stages and cfg.get('variants'):
         from route2step.variants import checkpoints_needed, variant_settings, CHECKPOINTS
-        stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True)
+        stage = lambda: SimpleNamespace(profile=args.profile, variant=None, checkpoint=None, policy=None, shard=None, workers=None, force=False, quiet=True, split=None)
         rc = timed('rollouts', cmd_rollouts, stage())
         if rc: return rc
         corrections = [c for c in checkpoints_needed(variant_settings(cfg)['names']) if c in CHECKPOINTS]
@@ -574,6 +584,9 @@ def cmd_reproduce(args) -> int:
             if rc: return rc
         for name, f in (('evaluate', cmd_evaluate), ('transfer', cmd_transfer)):
             rc = timed(name, f, stage())
+            if rc: return rc
+        for ds in extra_ds:
+            rc = timed(f'evaluate {ds}', cmd_evaluate, SimpleNamespace(**vars(stage()), dataset=ds))
             if rc: return rc
     if stages and has_world and cfg.get('deploy'):
         rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
@@ -980,6 +993,8 @@ def build_parser() -> argparse.ArgumentParser:
                                     "detour, short backtrack, zigzag loop), reconnect with the oracle, and keep the perturbation and "
                                     "reconnection poses as queries whose active step is the segment's.")
     pq.add_argument('--profile', default='embedded'); pq.add_argument('--split', default='val_unseen')
+    pq.add_argument('--dataset', choices=('r2r', 'rxr'), default='r2r', help="r2r, or rxr: the RxR-CE English guide episodes, Landmark-RxR's steps "
+                                                                        "(default out: runs/<profile>/probe/rxr_<split>_offpath.jsonl)")
     pq.add_argument('--seed', type=int, default=0); pq.add_argument('--limit', type=int, help='only the first N episodes')
     pq.add_argument('--out', help='output JSONL (default runs/<profile>/probe/<split>_offpath.jsonl)')
     pq.add_argument('--quiet', action='store_true')
@@ -1027,6 +1042,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument('--workers', type=int, help="worker processes on this machine (default: the profile's)")
     ev.add_argument('--split', help="another split than the profile's evaluation split, all its episodes (records in eval/<split>/); "
                                     "a test split (no goals) is not scored and writes VLN-CE's leaderboard file eval/<split>/<variant>_predictions.json")
+    ev.add_argument('--dataset', choices=('r2r', 'rxr'), default='r2r', help="r2r, or rxr: the same split of RxR-CE (English guide episodes; records in eval/rxr/)")
     ev.add_argument('--quiet', action='store_true')
     ev.set_defaults(func=cmd_evaluate)
 

@@ -10,13 +10,18 @@ from pathlib import Path
 from typing import Callable
 
 # %% auto #0
-__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'SIMULATORS', 'simulator', 'scenes_dir', 'split_files', 'load_profile_split',
-           'alignment_source', 'espa_alignments_path', 'split_alignments', 'fgr2r_file', 'probe_truth_counts',
-           'probe_truth', 'env_factory', 'profile_frame_source']
+__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'simulator',
+           'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir', 'split_files', 'load_profile_split',
+           'alignment_source', 'espa_alignments_path', 'split_alignments', 'fgr2r_file', 'landmark_rxr_file',
+           'annotation_file', 'probe_queries_path', 'probe_truth_counts', 'probe_truth', 'env_factory',
+           'profile_frame_source']
 
 # %% ../nbs/17_sources.ipynb #b4c42575
 R2R_CE_EPISODES, R2R_CE_GT = 'R2R_VLNCE_v1-3', 'R2R_VLNCE_v1-3_preprocessed'
+RXR_CE_EPISODES = 'RxR_VLNCE_v0'                 # episodes and gt side by side: {split}/{split}_guide.json.gz, _guide_gt.json.gz
+LANDMARK_RXR_DIRS = ('Landmark-RxR', 'landmark_rxr')
 SIMULATORS = ('embedded', 'habitat')
+DATASETS = ('r2r', 'rxr')
 
 def _where(cfg: dict) -> str: return str(cfg.get('_path') or cfg.get('profile'))
 
@@ -30,6 +35,28 @@ def simulator(cfg: dict) -> str:
     if s not in SIMULATORS: raise ValueError(f"{_where(cfg)}: simulator must be one of {', '.join(SIMULATORS)}, got {s!r}")
     return s
 
+def _dataset(cfg: dict, dataset: str) -> str:
+    if dataset not in DATASETS: raise ValueError(f"{_where(cfg)}: unknown dataset {dataset!r}; one of {', '.join(DATASETS)}")
+    return dataset
+
+def profile_datasets(cfg: dict) -> list[str]:
+    "The datasets the profile's tables report: its `datasets:` list (default `[r2r]`)."
+    ds = cfg.get('datasets', ['r2r'])
+    if not isinstance(ds, list) or not ds or ds[0] != 'r2r' or len(set(ds)) != len(ds) or not all(d in DATASETS for d in ds):
+        raise ValueError(f"{_where(cfg)}: datasets must be a list of distinct names from {', '.join(DATASETS)} starting with r2r "
+                         f"(the dataset the models train on), got {ds!r}")
+    return list(ds)
+
+def dataset_label(cfg: dict, dataset: str) -> str:
+    "How tables name the dataset: the world's `R2R_embedded` / `RxR_embedded`, else `R2R-CE` / `RxR-CE`."
+    return {'r2r': 'R2R', 'rxr': 'RxR'}[_dataset(cfg, dataset)] + ('_embedded' if cfg.get('world') else '-CE')
+
+def gt_turn_deg(cfg: dict, dataset: str = 'r2r') -> float:
+    "The turn angle of the dataset's gt actions: 30° for real RxR-CE, 15° otherwise (the world writes 15° gt)."
+    from route2step.data import RXR_GT_TURN_DEG
+    from route2step.core import TURN_ANGLE_DEG
+    return RXR_GT_TURN_DEG if _dataset(cfg, dataset) == 'rxr' and not cfg.get('world') else TURN_ANGLE_DEG
+
 def scenes_dir(root, cfg: dict) -> Path:
     "Where the scenes are: the world's `scene_datasets`, else `<data_root>/scene_datasets`."
     w = cfg.get('world')
@@ -37,31 +64,35 @@ def scenes_dir(root, cfg: dict) -> Path:
     if not cfg.get('data_root'): raise ValueError(f"{_where(cfg)}: the profile has neither a 'world:' section nor a 'data_root'")
     return _abs(root, cfg['data_root']) / 'scene_datasets'
 
-def split_files(root, cfg: dict, split: str) -> tuple[Path, Path | None]:
-    "The episodes file of `split` and its ground-truth file (None when there is none)."
-    w = cfg.get('world')
+def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path, Path | None]:
+    "The episodes file of `split` of `dataset` (r2r, rxr: its guide episodes) and its ground-truth file (None when there is none)."
+    rxr, w = _dataset(cfg, dataset) == 'rxr', cfg.get('world')
+    stem = f'{split}_guide' if rxr else split
     if w:
-        d = _abs(root, w['out']) / 'datasets' / 'R2R_embedded' / split
-        ep = d / f'{split}.json.gz'
-        if not ep.exists(): raise FileNotFoundError(f"{ep}: the world has no split {split!r} (run `route2step world --profile {cfg['profile']}`)")
-        gt = d / f'{split}_gt.json.gz'
+        d = _abs(root, w['out']) / 'datasets' / ('RxR_embedded' if rxr else 'R2R_embedded') / split
+        ep = d / f'{stem}.json.gz'
+        if not ep.exists(): raise FileNotFoundError(f"{ep}: the world has no {'RxR-format ' if rxr else ''}split {split!r} (run `route2step world --profile {cfg['profile']}`)")
+        gt = d / f'{stem}_gt.json.gz'
         return ep, gt if gt.exists() else None
     looked = []
     for r in cfg.get('dataset_roots') or []:
         r = _abs(root, r)
-        ep = r / R2R_CE_EPISODES / split / f'{split}.json.gz'
+        ep = r / (RXR_CE_EPISODES if rxr else R2R_CE_EPISODES) / split / f'{stem}.json.gz'
         looked.append(str(ep))
         if ep.exists():
-            gt = r / R2R_CE_GT / split / f'{split}_gt.json.gz'
+            gt = (ep.parent if rxr else r / R2R_CE_GT / split) / f'{stem}_gt.json.gz'
             return ep, gt if gt.exists() else None
-    raise FileNotFoundError(f"{_where(cfg)}: no R2R-CE {split!r} split; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
-                            + " (see data_manifests/r2r_ce.yaml and `route2step data check --only r2r_ce`)")
+    name, man = ('RxR-CE', 'rxr_ce') if rxr else ('R2R-CE', 'r2r_ce')
+    raise FileNotFoundError(f"{_where(cfg)}: no {name} {split!r} split; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+                            + f" (see data_manifests/{man}.yaml and `route2step data check --only {man}`)")
 
-def load_profile_split(root, cfg: dict, split: str):
-    "The `Split` (episodes with their reference trajectories) of `split` for the profile."
-    from route2step.data import load_split
-    ep, gt = split_files(root, cfg, split)
-    return load_split(ep, gt)
+def load_profile_split(root, cfg: dict, split: str, dataset: str = 'r2r'):
+    """The `Split` (episodes with their reference trajectories) of `split` of `dataset` for the profile. RxR: the English
+    guide episodes (`data.RXR_ENGLISH`, VLN-CE's English task), trajectories in the 15° action space."""
+    from route2step.data import load_split, RXR_ENGLISH
+    ep, gt = split_files(root, cfg, split, dataset)
+    if dataset == 'r2r': return load_split(ep, gt)
+    return load_split(ep, gt, languages=RXR_ENGLISH, gt_turn_deg=gt_turn_deg(cfg, dataset))
 
 # %% ../nbs/17_sources.ipynb #e602284e
 def alignment_source(cfg: dict, source: str | None = None) -> str:
@@ -99,26 +130,53 @@ def fgr2r_file(root, cfg: dict, split: str) -> Path:
     raise FileNotFoundError(f"{_where(cfg)}: no FG-R2R annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
                             + " (see data_manifests/fgr2r.yaml)")
 
-def probe_truth_counts(root, cfg: dict, split: str) -> tuple[dict, dict]:
-    "Episode id → `Alignment` the probe scores against (see above), and the counts of the join and the mapping."
+def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
+    "The Landmark-RxR sub-path annotations of `split`: the world's, or the file under a dataset root's `Landmark-RxR/`."
+    from route2step.catalog import _split_from_name
     if cfg.get('world'):
+        p = _abs(root, cfg['world']['out']) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
+        if not p.exists(): raise FileNotFoundError(f"{p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
+        return p
+    looked = []
+    for r in cfg.get('dataset_roots') or []:
+        for sub in LANDMARK_RXR_DIRS:
+            d = _abs(root, r) / sub
+            looked.append(f"{d}/*landmark*{split}*.json[l]")
+            hits = sorted(p for p in d.glob('*') if d.is_dir() and 'landmark' in p.name.lower() and _split_from_name(p.name) == split
+                          and (p.name.endswith('.json') or p.name.endswith('.jsonl') or p.name.endswith('.jsonl.gz')))
+            if hits: return hits[0]
+    raise FileNotFoundError(f"{_where(cfg)}: no Landmark-RxR annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+                            + " (see data_manifests/landmark_rxr.yaml)")
+
+def annotation_file(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
+    "The human sub-path annotations of `split` of `dataset`: FG-R2R's (r2r) or Landmark-RxR's (rxr)."
+    return landmark_rxr_file(root, cfg, split) if _dataset(cfg, dataset) == 'rxr' else fgr2r_file(root, cfg, split)
+
+def probe_queries_path(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
+    "Where `route2step perturb` writes the off-path queries of `split` of `dataset` (see above)."
+    return _abs(root, cfg['run_dir']) / 'probe' / (f'{split}_offpath.jsonl' if _dataset(cfg, dataset) == 'r2r' else f'{dataset}_{split}_offpath.jsonl')
+
+def probe_truth_counts(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[dict, dict]:
+    "Episode id → `Alignment` the probe scores against (see above), and the counts of the join and the mapping."
+    rxr = _dataset(cfg, dataset) == 'rxr'
+    if cfg.get('world') and not rxr:
         from route2step.worlds import read_steps
         ep, _ = split_files(root, cfg, split)
         al = read_steps(ep.with_name(f'{split}_steps.json'))
         return al, {'source': 'true steps', 'episodes': len(al)}
-    from route2step.data import read_fgr2r, join_annotations
+    from route2step.data import read_fgr2r, read_landmark_rxr, join_annotations
     from route2step.mapping import map_and_refine
-    sp = load_profile_split(root, cfg, split)
-    f = fgr2r_file(root, cfg, split)
-    joined = join_annotations(sp.episodes, read_fgr2r(f))
+    sp = load_profile_split(root, cfg, split, dataset)
+    f = annotation_file(root, cfg, split, dataset)
+    joined = join_annotations(sp.episodes, (read_landmark_rxr if rxr else read_fgr2r)(f))
     rep, _ = map_and_refine(joined.joined, {e.episode_id: e for e in sp.episodes}, sp.trajectories)
-    counts = {'source': 'FG-R2R mapped', **joined.counts(), **rep.counts()}
+    counts = {'source': 'Landmark-RxR mapped' if rxr else 'FG-R2R mapped', **joined.counts(), **rep.counts()}
     if not rep.alignments: raise ValueError(f"{f}: none of its annotations maps onto an episode of the {split!r} split ({counts})")
     return rep.alignments, counts
 
-def probe_truth(root, cfg: dict, split: str) -> dict:
-    "Episode id → `Alignment` the MIA probe scores against: the world's true steps, or FG-R2R's mapped onto the split."
-    return probe_truth_counts(root, cfg, split)[0]
+def probe_truth(root, cfg: dict, split: str, dataset: str = 'r2r') -> dict:
+    "Episode id → `Alignment` the MIA probe scores against: the world's true steps, or FG-R2R's / Landmark-RxR's mapped onto the split."
+    return probe_truth_counts(root, cfg, split, dataset)[0]
 
 # %% ../nbs/17_sources.ipynb #99f5d180
 def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True) -> Callable:

@@ -16,10 +16,10 @@ from typing import Sequence
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
            'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
-           'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint', 'submission_path',
-           'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
-           'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table',
-           'ordering']
+           'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint', 'eval_records_path',
+           'submission_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
+           'released_backend', 'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used',
+           'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -220,17 +220,25 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     h.write_text(json.dumps(hist, indent=1))
     return hist
 
-def submission_path(root, cfg: dict, name: str, split: str) -> Path:
-    "Where `evaluate_variant` writes a test split's leaderboard file: runs/<profile>/eval/<split>/<variant>_predictions.json(l)."
-    return _paths(root, cfg)['eval'] / split / f'{name}_predictions.json'
+def eval_records_path(root, cfg: dict, name: str, split: str | None = None, dataset: str = 'r2r') -> Path:
+    """Where `evaluate_variant` writes variant `name`'s records: runs/<profile>/eval/<name>.jsonl on the profile's
+    evaluation split, eval/<split>/<name>.jsonl on another; RxR's under eval/rxr/ in the same way."""
+    from route2step.sources import _dataset
+    d = _paths(root, cfg)['eval'] / ('' if _dataset(cfg, dataset) == 'r2r' else dataset)
+    return d / f'{name}.jsonl' if split in (None, variant_settings(cfg)['eval_split']) else d / split / f'{name}.jsonl'
+
+def submission_path(root, cfg: dict, name: str, split: str, dataset: str = 'r2r') -> Path:
+    "Where `evaluate_variant` writes a test split's leaderboard file: runs/<profile>/eval/[rxr/]<split>/<variant>_predictions.json(l)."
+    return eval_records_path(root, cfg, name, split, dataset).with_name(f'{name}_predictions.json')
 
 def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
-                     split: str | None = None) -> list[dict]:
+                     split: str | None = None, dataset: str = 'r2r') -> list[dict]:
     """Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl.
 
     Another `split` goes to eval/<split>/<name>.jsonl with all its episodes. A test split (no goals) is run, not scored,
     and its records are written as VLN-CE's leaderboard submission (`evaluate.write_submission`, `submission_path`;
-    RxR-format lines when the episodes carry instruction ids)."""
+    RxR-format lines when the episodes carry instruction ids). `dataset='rxr'`: the RxR-CE English guide episodes of the
+    same split (`sources.load_profile_split`), records under eval/rxr/ (`eval_records_path`)."""
     from route2step.evaluate import evaluate, write_submission, default_shard
     from route2step.sources import load_profile_split
     P, V = _paths(root, cfg), variant_settings(cfg)
@@ -238,18 +246,18 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
     s = cfg.get('sft') or {}
     own = split in (None, V['eval_split'])
-    sp = load_profile_split(root, cfg, V['eval_split'] if own else split)
+    sp = load_profile_split(root, cfg, V['eval_split'] if own else split, dataset)
     eps = pick_episodes(sp.episodes, V['eval_episodes']) if own else list(sp.episodes)
     make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'), bool(s.get('cache_features')))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
     make_env = _env_factory(P)
-    out = P['eval'] / f'{name}.jsonl' if own else P['eval'] / split / f'{name}.jsonl'
+    out = eval_records_path(root, cfg, name, split, dataset)
     recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
     if sp.is_test and (shard or default_shard())[1] == 1:
         rxr = all(e.instruction_id is not None for e in eps)
-        dest = submission_path(root, cfg, name, split)
+        dest = submission_path(root, cfg, name, split, dataset)
         write_submission(recs, dest.with_suffix('.jsonl') if rxr else dest, episodes=eps, format='rxr' if rxr else 'r2r')
     return recs
 
