@@ -25,12 +25,12 @@ from .navgrid import require
 from .vision import tower_path
 
 # %% auto #0
-__all__ = ['next_actions', 'path_left', 'expert_samples', 'expert_chunk_from', 'near_goal_samples', 'off_path_samples',
-           'noisy_expert_samples', 'write_samples', 'read_samples', 'FrameSource', 'sample_messages', 'encode_sample',
-           'encode_sample_features', 'collate', 'sample_length', 'SampleDataset', 'cache_sample_features',
-           'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft', 'end_distributed',
-           'eval_mia_on_path', 'answer_scores', 'label_prior_nll', 'eval_mag_next_action', 'stage_settings',
-           'profile_feature_store', 'train_stage']
+__all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'expert_chunk_from', 'near_goal_samples',
+           'off_path_samples', 'noisy_expert_samples', 'write_samples', 'read_samples', 'FrameSource',
+           'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length', 'SampleDataset',
+           'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft',
+           'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll', 'eval_mag_next_action',
+           'stage_settings', 'profile_feature_store', 'rxr_train_files', 'stage_samples', 'train_stage']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -562,8 +562,24 @@ def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, ima
     from route2step.models import vision_tower
     return FeatureStore(Path(root) / cfg['run_dir'] / 'features', vision_tower(model), frame_source, image_size)
 
+RXR_ID_PREFIX = 'rxr-'      # RxR's episode ids in the training samples (R2R-CE's and RxR-CE's ids are both small integers)
+
+def rxr_train_files(root, cfg: dict) -> dict:
+    """RxR's train inputs when the profile lists rxr in `datasets:` (`{}` otherwise): its guide episodes, their gt and
+    the Landmark-RxR annotations. An absent one is an error naming the files and where it looked."""
+    from route2step.sources import profile_datasets, split_files, annotation_file
+    if 'rxr' not in profile_datasets(cfg): return {}
+    try:
+        ep, gt = split_files(root, cfg, 'train', 'rxr')
+        if gt is None: raise FileNotFoundError(f"no RxR-CE train gt; looked for {ep.with_name('train_guide_gt.json.gz')}")
+        return {'episodes': ep, 'gt': gt, 'annotations': annotation_file(root, cfg, 'train', 'rxr')}
+    except FileNotFoundError as e:
+        raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: the profile lists rxr in datasets:, so MIA and MAG "
+                                f"train on RxR's train split too, and its files are missing: {e}") from e
+
 def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
-    "What the training data came from: the world's generator, or the train split's and its alignments' contents."
+    """What the training data came from: the world's generator, or the train split's and its alignments' contents;
+    with rxr in the profile's datasets, also RxR's train episodes, gt and Landmark-RxR annotations."""
     from route2step.sources import split_files, espa_alignments_path
     from route2step.results import sha256_file
     w = cfg.get('world')
@@ -574,12 +590,48 @@ def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
                                     "and there is none; run `route2step vision --profile ...` first")
         t = {'tower': json.loads(v.read_text())['digest']}
     else: t = {}
+    rxr = {f'rxr_{k}': sha256_file(f)[:16] for k, f in rxr_train_files(root, cfg).items()}
     if w and alignment == 'ground-truth':
-        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator'), **t}
+        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator'), **t, **rxr}
     ep, _ = split_files(root, cfg, 'train')
     k = {'train': sha256_file(ep)[:16]}
     if alignment == 'espa' and espa_alignments_path(root, cfg, 'train').exists(): k['alignments'] = sha256_file(espa_alignments_path(root, cfg, 'train'))[:16]
-    return {**k, **t}
+    return {**k, **t, **rxr}
+
+def _prefixed(sp, al: dict, prefix: str):
+    "A split's episodes, trajectories and alignments with `prefix` before every episode id."
+    import dataclasses
+    return ([dataclasses.replace(e, episode_id=prefix + e.episode_id) for e in sp.episodes],
+            {prefix + k: v for k, v in sp.trajectories.items()}, {prefix + k: v for k, v in al.items()})
+
+def stage_samples(root, cfg: dict, module: str) -> tuple[list[dict], list[str]]:
+    """The training samples of `module` for the profile, and the instructions its tiny model's vocabulary is built from:
+    R2R's train split with the profile's alignments, then (where `datasets:` lists rxr) RxR-CE's English guide
+    episodes with Landmark-RxR's sub-paths mapped onto them, their episode ids prefixed with `RXR_ID_PREFIX`."""
+    from route2step.sources import load_profile_split, split_alignments, env_factory
+    root = Path(root)
+    st = stage_settings(cfg, module)
+    template = TEMPLATES[st['template']]
+    sp = load_profile_split(root, cfg, 'train')
+    parts = [(list(sp.episodes), sp.trajectories, split_alignments(root, cfg, 'train', st['alignment']))]
+    texts = [e.instruction_text for e in sp.episodes]
+    if rxr_train_files(root, cfg):
+        rx = load_profile_split(root, cfg, 'train', 'rxr')
+        parts.append(_prefixed(rx, split_alignments(root, cfg, 'train', dataset='rxr'), RXR_ID_PREFIX))
+        clash = {e.episode_id for e in parts[0][0]} & {e.episode_id for e in parts[1][0]}
+        if clash: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: R2R and RxR train episode ids collide: {sorted(clash)[:5]}")
+        texts += [e.instruction_text for e in rx.episodes]
+    samples = []
+    for eps, trs, al in parts:
+        samples += expert_samples(eps, trs, al, module, template, stride=st['stride'], stop_within=st['stop_within'])
+    if st['near_goal'] or st['off_path'] or st['noisy_expert']:
+        env = env_factory(root, cfg, render=False)()
+        for eps, trs, al in parts:
+            if st['near_goal']: samples += near_goal_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['near_goal'])
+            if st['off_path']: samples += off_path_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['off_path'])
+            if st['noisy_expert']: samples += noisy_expert_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['noisy_expert'])
+        env.close()
+    return samples, texts
 
 def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | None = None, ddp_backend: str | None = None,
                 force: bool = False, progress: bool = True) -> dict:
@@ -589,31 +641,22 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     st = stage_settings(cfg, module)
     if max_steps is not None: st['train']['max_steps'] = max_steps
     if ddp_backend: st['train']['ddp_backend'] = ddp_backend
-    from route2step.sources import load_profile_split, split_alignments, profile_frame_source
+    from route2step.sources import profile_frame_source
     out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
     done = out / 'history.json'
     key = json.loads(json.dumps({**st, 'template_spec': asdict(TEMPLATES[st['template']])}))   # a changed template retrains
     data_key = _data_key(root, cfg, st['alignment'], st['tower'])
     if not force and done.exists() and (out / 'final' / 'config.json').exists():
         h = json.loads(done.read_text())
-        if h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items()): return h
-    sp = load_profile_split(root, cfg, 'train')
-    al = split_alignments(root, cfg, 'train', st['alignment'])
+        if (h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items())
+                and not any(k.startswith('rxr_') and k not in data_key for k in h)): return h   # rxr dropped from datasets: retrain
+    samples, texts = stage_samples(root, cfg, module)
     template = TEMPLATES[st['template']]
-    samples = expert_samples(sp.episodes, sp.trajectories, al, module, template, stride=st['stride'], stop_within=st['stop_within'])
-    if st['near_goal'] or st['off_path'] or st['noisy_expert']:
-        from route2step.sources import env_factory
-        env = env_factory(root, cfg, render=False)()
-        if st['near_goal']: samples += near_goal_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['near_goal'])
-        if st['off_path']: samples += off_path_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['off_path'])
-        if st['noisy_expert']:
-            samples += noisy_expert_samples(sp.episodes, sp.trajectories, al, module, env, template, seed=st['seed'], **st['noisy_expert'])
-        env.close()
     out.mkdir(parents=True, exist_ok=True)
     main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
     if main_rank: write_samples(samples, out / 'samples.jsonl')
     if st['base_model']: model, proc = load_local(root / st['base_model'])
-    else: model, proc = build_tiny([e.instruction_text for e in sp.episodes], st['size'], seed=st['seed'], image_size=st['image_size'],
+    else: model, proc = build_tiny(texts, st['size'], seed=st['seed'], image_size=st['image_size'],
                                    tower=tower_path(root, cfg) if st['tower'] else None)
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
     features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None

@@ -104,8 +104,9 @@ def alignment_source(cfg: dict, source: str | None = None) -> str:
 def espa_alignments_path(root, cfg: dict, split: str) -> Path:
     return _abs(root, cfg['run_dir']) / 'espa' / f'{split}_normalized.jsonl'
 
-def split_alignments(root, cfg: dict, split: str, source: str | None = None) -> dict:
-    "Episode id → `Alignment` of `split`, from the world's true steps or from E-SPA (see above)."
+def split_alignments(root, cfg: dict, split: str, source: str | None = None, dataset: str = 'r2r') -> dict:
+    "Episode id → `Alignment` of `split`, from the world's true steps or from E-SPA (see above); RxR: Landmark-RxR mapped."
+    if checked_dataset(cfg, dataset) == 'rxr': return probe_truth(root, cfg, split, 'rxr')
     s = alignment_source(cfg, source)
     if s == 'ground-truth':
         if not cfg.get('world'):
