@@ -48,8 +48,11 @@ vision:
 # Extra states: 4 near-goal poses per episode (answer: stop) and 20 off-path poses per episode for MAG and the action
 # task (answer: the expert's chunk from there). MAG's compact prompt is the interface alone, text before frames, and
 # 4 frames from the latest 8 (interface.COMPACT; the released template shows 8 of the latest 40).
-# The appendix's optimiser settings; a from-scratch learning rate. The unified baseline gets as many samples as MIA and
-# MAG together (the same budget).
+# The appendix's optimiser settings; a from-scratch learning rate. MAG gets 4,000 steps: measured on 40 val_unseen
+# episodes, 800 steps leave it at the label prior (P(stop) 0.10 at goal frames, 0.05 mid-path; off-path first action
+# 25%), 4,000 steps separate the goal (P(stop) 0.42 vs 0.05 mid-path; off-path 29%) and MAG told the true steps reaches
+# SR 9% on the 100 val_unseen episodes, where it had 0. The unified baseline gets as many samples as MIA and MAG
+# together (the same budget).
 sft:
   stages: [mia, mag, unified]
   template: compact
@@ -64,8 +67,8 @@ sft:
   near_goal: {per_route: 4}
   off_path: {per_route: 20}
   mia: {max_steps: 450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 1500, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 1950, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 4000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 4450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue

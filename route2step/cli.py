@@ -843,7 +843,12 @@ def cmd_robot(args) -> int:
                 try:
                     r = run_trial(http, drv_k, instr, task_id=args.task_id or m.get('episode_id', ''), robot_id=args.robot_id,
                                   metadata=m, max_steps=args.max_steps)
-                except (ServerError, httpx.HTTPError) as ex:
+                except ServerError as ex:
+                    if ex.status == 401:                     # no token, or not the server's: every trial would fail the same way
+                        raise ValueError(f'the server at {args.server} refused the token (401): give the one it was started with '
+                                         '(--token-file or $ROUTE2STEP_TOKEN)') from None
+                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
+                except httpx.HTTPError as ex:
                     failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
                 lat = sorted(r.latencies_ms)
                 print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "

@@ -96,7 +96,9 @@ def test_module_training_and_configuration(smoke_run):
     assert ((t['value'] >= 0) & (t['value'] <= 100)).all() and (t['baseline value'] >= 0).all()
     c = pd.read_csv(SMOKE / 'tables/training_configuration.csv').set_index('configuration')
     assert c.loc['Weight decay', 'paper (MIA and MAG)'] == c.loc['Weight decay', 'code, paper profile (MIA)'] == '0.1'
-    assert c.loc['Global batch size', 'code, paper profile (MIA)'] == '128'
+    # the paper profile is not trained here: its global batch is what it runs per device times the launch's world size
+    assert c.loc['Global batch size', 'code, paper profile (MIA)'] == "32 per device (8 x 4) x the launch's world size"
+    assert c.loc['Global batch size', 'paper (MIA and MAG)'] == '128'
     assert (SMOKE / 'figures/module_training_curves.png').stat().st_size > 5_000
 
 
