@@ -51,8 +51,14 @@ vision:
 # The appendix's optimiser settings; a from-scratch learning rate. MAG gets 4,000 steps: measured on 40 val_unseen
 # episodes, 800 steps leave it at the label prior (P(stop) 0.10 at goal frames, 0.05 mid-path; off-path first action
 # 25%), 4,000 steps separate the goal (P(stop) 0.42 vs 0.05 mid-path; off-path 29%) and MAG told the true steps reaches
-# SR 9% on the 100 val_unseen episodes, where it had 0. The unified baseline gets as many samples as MIA and MAG
-# together (the same budget).
+# SR 9% on the 100 val_unseen episodes, where it had 0. MIA gets 3,000 steps: measured on 30 val_unseen episodes (346
+# frames), 450 steps copy a sub-instruction exactly in 7.8% of replies (strict on-path accuracy 37.6%), 3,000 steps in
+# 60.1% (58.7%). The unified baseline gets as many samples as MIA and MAG together (the same budget).
+# Then one on-policy round (route2step.on_policy) for MAG and the unified baseline alike: rolled out on every 4th train
+# episode (MAG told the true steps), every visited state labelled with the expert's chunk, 1,500 more steps on D_E and
+# those states. Measured on the 100 val_unseen episodes, MAG told the true steps: SR 9% -> 17%, collisions 50.6 -> 21.4
+# per episode. Measured and left off: a second round (SR 10%, collisions 18.8), and the expert taking half the decisions
+# of the rollouts (expert_share 0.5: SR 13%, collisions 50.6, the wall states are no longer visited).
 sft:
   stages: [mia, mag, unified]
   template: compact
@@ -66,9 +72,10 @@ sft:
   cache_features: true
   near_goal: {per_route: 4}
   off_path: {per_route: 20}
-  mia: {max_steps: 450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  on_policy: {rounds: 1, episode_stride: 4, max_steps: 1500, learning_rate: 0.0005, expert_share: 0.0}
+  mia: {max_steps: 3000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   mag: {max_steps: 4000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 4450, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 7000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
@@ -86,8 +93,9 @@ variants:
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
 # size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
 # protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on
-# one task with 3 trials per method (frozen unified, + MIA, Route2Step). The whole profile is sized so that a fresh
-# `make reproduce` fits inside the hour on 2 CPU cores on a slow day too (results/bench/reproduce.json).
+# one task with 3 trials per method (frozen unified, + MIA, Route2Step). A fresh `make reproduce` no longer fits the
+# hour on 2 CPU cores: the training lengths that let the tiny models learn (above) cost more than an hour by themselves
+# (measured times of every stage in results/bench/reproduce.json).
 deploy:
   split: val_unseen
   tasks: 3

@@ -32,6 +32,8 @@ sft:
   near_goal: {per_route: 1}
   off_path: {per_route: 2}
   noisy_expert: {noise: 0.3, stride: 6}
+  # on-policy rounds of MAG and the unified baseline (route2step.on_policy), at their smallest
+  on_policy: {rounds: 1, episode_stride: 8, max_steps: 2, rollout_steps: 6, expert_share: 0.5}
   template: compact
   alignment: ground-truth
   size: smoke

@@ -15,7 +15,8 @@ from .core import STOP, MAX_EPISODE_STEPS, as_action
 from .interface import InterfaceState, NORMAL, RECOVERING, serialize_state
 
 # %% auto #0
-__all__ = ['Decision', 'Agent', 'Route2StepAgent', 'PolicyAgent', 'InjectedPolicyAgent', 'TrueProgressAgent', 'true_progress_run']
+__all__ = ['Decision', 'Agent', 'Route2StepAgent', 'PolicyAgent', 'InjectedPolicyAgent', 'advance_true_step', 'TrueProgressAgent',
+           'true_progress_run']
 
 # %% ../nbs/40_agent.ipynb #77651b14
 @dataclass
@@ -120,6 +121,13 @@ class InjectedPolicyAgent(PolicyAgent):
     def text(self) -> str: return self._injected
 
 # %% ../nbs/40_agent.ipynb #cd4cab54
+def advance_true_step(k: int, position, waypoints: Sequence, reach_m: float = 1.0) -> int:
+    """The true active step after step `k` at `position`: past every semantic waypoint (positions, in order) reached within
+    `reach_m` horizontally, in turn; the last step stays active. The rule of `TrueProgressAgent` and of the on-policy rounds."""
+    p = np.asarray(position, float)
+    while k < len(waypoints) - 1 and np.linalg.norm((p - np.asarray(waypoints[k], float))[[0, 2]]) <= reach_m: k += 1
+    return k
+
 class TrueProgressAgent:
     "MAG with the true active sub-instruction and Normal (see above); `alignments`/`trajectories` by episode id."
     def __init__(self, mag, alignments: dict, trajectories: dict, *, reach_m: float = 1.0, temperature: float = 0.0, seed: int | None = None):
@@ -138,8 +146,7 @@ class TrueProgressAgent:
 
     def active_step(self, position) -> int:
         "The active step at `position` (advancing past every waypoint reached in turn)."
-        p = np.asarray(position, float)
-        while self.k < len(self.steps) - 1 and np.linalg.norm((p - self.waypoints[self.k])[[0, 2]]) <= self.reach_m: self.k += 1
+        self.k = advance_true_step(self.k, position, self.waypoints, self.reach_m)
         return self.k
 
     def act(self, frame: np.ndarray) -> int:

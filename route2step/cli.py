@@ -235,6 +235,9 @@ def cmd_train(args) -> int:
         losses = [x['loss'] for x in h.get('history', []) if 'loss' in x]
         print(f"{args.module}: {h.get('samples')} samples, world size {h.get('world_size')}, loss {losses[0] if losses else float('nan'):.3f} -> "
               f"{losses[-1] if losses else float('nan'):.3f}, {h.get('samples_per_s', 0):.1f} samples/s [{h.get('seconds', 0):.0f} s]")
+        for r in (h.get('on_policy') or {}).get('rounds', []):
+            print(f"  on-policy round {r['round']}: {r['episodes']} train episodes rolled out (SR {r['SR']:.0f}%, "
+                  f"{r['collisions_per_episode']:.1f} collisions each), {r['samples']} states labelled [{r['seconds']:.0f} s]")
     return 0
 
 # %% ../nbs/90_cli.ipynb #d9aa9ac9
@@ -1048,11 +1051,15 @@ def build_parser() -> argparse.ArgumentParser:
     vi.add_argument('--profile', default='embedded'); vi.add_argument('--force', action='store_true'); vi.add_argument('--quiet', action='store_true')
     vi.set_defaults(func=cmd_vision)
 
-    t = sub.add_parser('train', help='train MIA, MAG or the unified baseline (expert-path initialisation; HF Trainer; resumable)',
+    t = sub.add_parser('train', help="train MIA, MAG or the unified baseline (expert-path initialisation, then the profile's sft.on_policy rounds "
+                             "for MAG and the unified baseline; HF Trainer; resumable)",
                        description="Supervised fine-tuning of one module on the profile's train split: D_E samples, vision tower frozen, "
-                                   "merger and language model trained. Works under torchrun/accelerate; --ddp-backend gloo on CPUs.")
+                                   "merger and language model trained. Where the profile has sft.on_policy, MAG (told the true steps) and the unified "
+                                   "baseline are then rolled out on train episodes and trained on the states they visit, labelled by the "
+                                   "expert (route2step.on_policy; round by round, resumable). Works under torchrun/accelerate (without "
+                                   "on-policy rounds); --ddp-backend gloo on CPUs.")
     t.add_argument('--profile', default='embedded'); t.add_argument('--module', choices=['mia', 'mag', 'unified'], required=True)
-    t.add_argument('--max-steps', type=int, help="override the profile's max_steps"); t.add_argument('--out', help='run folder')
+    t.add_argument('--max-steps', type=int, help="override the profile's max_steps (the expert-path training, not the on-policy rounds)"); t.add_argument('--out', help='run folder')
     t.add_argument('--ddp-backend', choices=['gloo', 'nccl'], help='DDP backend when launched by torchrun')
     t.add_argument('--force', action='store_true'); t.add_argument('--quiet', action='store_true')
     t.set_defaults(func=cmd_train)

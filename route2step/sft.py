@@ -25,12 +25,13 @@ from .navgrid import require
 from .vision import tower_path
 
 # %% auto #0
-__all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'expert_chunk_from', 'near_goal_samples',
-           'off_path_samples', 'noisy_expert_samples', 'write_samples', 'read_samples', 'FrameSource',
-           'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length', 'SampleDataset',
-           'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft',
-           'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll', 'eval_mag_next_action',
-           'stage_settings', 'profile_feature_store', 'rxr_train_files', 'stage_samples', 'train_stage']
+__all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
+           'near_goal_samples', 'off_path_samples', 'noisy_expert_samples', 'write_samples', 'read_samples',
+           'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length',
+           'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer',
+           'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
+           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'rxr_train_files', 'stage_samples',
+           'train_stage']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -82,7 +83,7 @@ def _history(tr: Trajectory, upto: int, current: Pose, repeat: int = 1) -> list[
     "The expert's poses before frame `upto`, then `current` (`repeat` times: an agent pressed against a wall sees it again)."
     return _poses(tr, range(upto)) + [current.to_dict()] * repeat
 
-def _module_samples(module: str, base: dict, hist: list[dict], st: InterfaceState, say: InterfaceState | None, actions: Sequence[int] | None,
+def state_samples(module: str, base: dict, hist: list[dict], st: InterfaceState, say: InterfaceState | None, actions: Sequence[int] | None,
                     template: PromptTemplate, sid: str) -> list[dict]:
     "The samples of one state for `module`: MIA's / the unified state task's answer `say`, MAG's / the action task's chunk."
     out, n = [], len(hist)
@@ -127,7 +128,7 @@ def near_goal_samples(episodes, trajectories: dict, alignments: dict, module: st
         base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'near-goal',
                 'frame_t': tr.T - 1, 'active_index': al.n - 1}
         for j, pose in enumerate(poses[key]):
-            out += _module_samples(module, base, _history(tr, tr.T - 1, pose), InterfaceState(al.sub_instructions[-1]),
+            out += state_samples(module, base, _history(tr, tr.T - 1, pose), InterfaceState(al.sub_instructions[-1]),
                                    InterfaceState(None, stop=True), [STOP], template, f"{e.episode_id}:goal{j}")
     return out
 
@@ -160,7 +161,7 @@ def off_path_samples(episodes, trajectories: dict, alignments: dict, module: str
         for i, (j, pose, rep, chunk) in enumerate(drawn[key]):
             base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'off-path',
                     'frame_t': j, 'active_index': al.active_index(j)}
-            out += _module_samples(module, base, _history(tr, j, pose, rep), InterfaceState(al.active_sub_instruction(j)), None,
+            out += state_samples(module, base, _history(tr, j, pose, rep), InterfaceState(al.active_sub_instruction(j)), None,
                                    chunk, template, f"{e.episode_id}:off{i}")
     return out
 
@@ -197,7 +198,7 @@ def noisy_expert_samples(episodes, trajectories: dict, alignments: dict, module:
         for t, j, chunk in kept:
             base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'noisy-expert',
                     'frame_t': j, 'active_index': al.active_index(j)}
-            out += _module_samples(module, base, hist[:t + 1], InterfaceState(al.active_sub_instruction(j)), None, chunk, template,
+            out += state_samples(module, base, hist[:t + 1], InterfaceState(al.active_sub_instruction(j)), None, chunk, template,
                                    f"{e.episode_id}:noisy{t}")
     return out
 
@@ -641,6 +642,9 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     st = stage_settings(cfg, module)
     if max_steps is not None: st['train']['max_steps'] = max_steps
     if ddp_backend: st['train']['ddp_backend'] = ddp_backend
+    from route2step.on_policy import on_policy_settings, rounds_done, run_on_policy_rounds
+    op = on_policy_settings(cfg, module)
+    distributed = int(os.environ.get('WORLD_SIZE', '1')) > 1     # on-policy rounds run in one process: not under torchrun
     from route2step.sources import profile_frame_source
     out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
     done = out / 'history.json'
@@ -649,7 +653,8 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     if not force and done.exists() and (out / 'final' / 'config.json').exists():
         h = json.loads(done.read_text())
         if (h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items())
-                and not any(k.startswith('rxr_') and k not in data_key for k in h)): return h   # rxr dropped from datasets: retrain
+                and not any(k.startswith('rxr_') and k not in data_key for k in h)):   # rxr dropped from datasets: retrain
+            return h if rounds_done(h, op) or distributed else run_on_policy_rounds(root, cfg, module, out, progress=progress)
     samples, texts = stage_samples(root, cfg, module)
     template = TEMPLATES[st['template']]
     out.mkdir(parents=True, exist_ok=True)
@@ -668,4 +673,8 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     if h and main_rank:
         h.update({'stage': key, **data_key, 'parameters': sum(p.numel() for p in model.parameters())})
         done.write_text(json.dumps(h, indent=1))
+    if op is not None and not distributed: h = run_on_policy_rounds(root, cfg, module, out, progress=progress)
+    elif op is not None and main_rank:
+        print(f"{module}: expert-path training done; its sft.on_policy rounds run in one process: run `route2step train "
+              f"--module {module}` again without torchrun", flush=True)
     return h

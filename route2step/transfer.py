@@ -42,8 +42,8 @@ def make_transfer_agent(policy: str, with_mia: bool, models_dir, template: str =
                         cache_features: bool = False):
     """The frozen policy `policy` (a checkpoint name under `models_dir`), with MIA's interface injected when `with_mia`
     (`cache_features`: each distinct frame through the frozen tower once, see `models.LocalBackend`)."""
-    from route2step.variants import _set_threads
-    _set_threads()
+    from route2step.variants import use_one_cpu_thread
+    use_one_cpu_thread()
     from route2step.models import LocalBackend, MIA, UnifiedPolicy
     from route2step.interface import TEMPLATES
     from route2step.agent import PolicyAgent, InjectedPolicyAgent

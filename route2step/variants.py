@@ -15,11 +15,11 @@ from typing import Sequence
 
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
-           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'make_mag_policy',
-           'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint', 'submission_path',
-           'records_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
-           'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table',
-           'ordering']
+           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread',
+           'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config',
+           'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress',
+           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'released_models_dir',
+           'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -119,7 +119,8 @@ def _env_factory(P: dict):
     s = P['cfg'].get('sft') or {}
     return env_factory(P['root'], P['cfg'], width=s.get('frame_width', 64), height=s.get('frame_height', 48))
 
-def _set_threads():
+def use_one_cpu_thread():
+    "One torch CPU thread in this process (rollout and evaluation workers run side by side)."
     try:
         import torch; torch.set_num_threads(1)
     except ImportError: pass
@@ -127,14 +128,22 @@ def _set_threads():
 def make_mag_policy(checkpoint, template: str = 'compact', cache_features: bool = False):
     """MAG from a local checkpoint (one CPU thread: rollout and evaluation workers run side by side); with
     `cache_features` its frozen tower sees each distinct frame once."""
-    _set_threads()
+    use_one_cpu_thread()
     from route2step.models import LocalBackend, MAG
     from route2step.interface import TEMPLATES
     return MAG(LocalBackend.from_path(checkpoint, cache_features=cache_features), TEMPLATES[template])
 
+def make_unified_agent(checkpoint, template: str = 'compact', cache_features: bool = False):
+    "The unified baseline's agent from a local checkpoint (one CPU thread; `cache_features`: see `make_mag_policy`)."
+    use_one_cpu_thread()
+    from route2step.models import LocalBackend, UnifiedPolicy
+    from route2step.interface import TEMPLATES
+    from route2step.agent import PolicyAgent
+    return PolicyAgent(UnifiedPolicy(LocalBackend.from_path(checkpoint, cache_features=cache_features), TEMPLATES[template]))
+
 def make_variant_agent(variant: str, models_dir, template: str = 'compact', cache_features: bool = False):
     "The agent of a variant (its checkpoints under `models_dir`; `cache_features`: see `make_mag_policy`)."
-    _set_threads()
+    use_one_cpu_thread()
     from route2step.models import LocalBackend, MIA, MAG, UnifiedPolicy
     from route2step.interface import TEMPLATES
     from route2step.agent import Route2StepAgent, PolicyAgent
@@ -143,7 +152,7 @@ def make_variant_agent(variant: str, models_dir, template: str = 'compact', cach
         if c and not (m / c / 'final' / 'config.json').exists():
             raise FileNotFoundError(f"variant {variant}: checkpoint {m / c / 'final'} is missing (run `route2step variants` first)")
     load = lambda c: LocalBackend.from_path(m / c / 'final', cache_features=cache_features)
-    if v.unified: return PolicyAgent(UnifiedPolicy(load(v.unified), t))
+    if v.unified: return make_unified_agent(m / v.unified / 'final', template, cache_features)
     return Route2StepAgent(MIA(load(v.mia), t), MAG(load(v.mag), t),
                            fixed_normal=v.fixed_normal)
 

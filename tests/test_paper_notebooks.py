@@ -100,6 +100,10 @@ def test_module_training_and_configuration(smoke_run):
     assert c.loc['Global batch size', 'code, paper profile (MIA)'] == "32 per device (8 x 4) x the launch's world size"
     assert c.loc['Global batch size', 'paper (MIA and MAG)'] == '128'
     assert (SMOKE / 'figures/module_training_curves.png').stat().st_size > 5_000
+    # the smoke profile's one on-policy round, for MAG and the unified baseline alike (the same budget), counted in MAG's steps
+    r = pd.read_csv(SMOKE / 'tables/on_policy_rounds.csv')
+    assert sorted(r.module) == ['mag', 'unified'] and (r['round'] == 1).all() and (r.states > 0).all() and (r.episodes > 0).all()
+    assert t.loc['MAG', 'steps'] == 6 + 2 and t.loc['MAG', 'on_policy_rounds'] == 1 and t.loc['MIA', 'on_policy_rounds'] == 0
 
 
 def test_level_separation_tables(smoke_run):
