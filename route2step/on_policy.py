@@ -72,6 +72,8 @@ def on_policy_samples(records: Sequence[dict], episodes: dict, trajectories: dic
         e = episodes[r['episode_id']]; tr, al = trajectories[e.episode_id], alignments[e.episode_id]
         if len(r['positions']) != len(r['headings']):
             raise ValueError(f"episode {e.episode_id}: {len(r['positions'])} positions but {len(r['headings'])} headings in its record")
+        if not np.isfinite(np.asarray(r['positions'], float)).all() or not np.isfinite(np.asarray(r['headings'], float)).all():
+            raise ValueError(f"episode {e.episode_id}: its record has a non-finite position or heading")
         wps = [w.position for w in semantic_waypoints(tr, al)]
         poses = [Pose(np.asarray(p, float), float(h)) for p, h in zip(r['positions'], r['headings'])]
         hist = [p.to_dict() for p in poses]
