@@ -149,12 +149,15 @@ def cmd_encoder_train(args) -> int:
         print(f"profile {cfg['profile']}: encoder kind {e.get('kind')!r} needs no training"); return 0
     w = world_settings(cfg)
     from route2step.encoders import train_world_encoder
+    from route2step.espa import profile_espa_config
     s = train_world_encoder(_abs(root, w['out']), _abs(root, e['out']), epochs=args.epochs or e.get('epochs', 6), stride=e.get('stride', 2),
                             width=e.get('frame_width', 64), height=e.get('frame_height', 48), seed=e.get('seed', 0),
+                            route_weight=e.get('route_weight', 0.0), tau=profile_espa_config(cfg).tau,
                             progress=not args.quiet, force=args.force)
     h = s['held_out']
     print(f"encoder in {e['out']}: {s['pairs']} pairs, {s['steps']} steps, loss {s['final_loss']:.3f}; held-out step accuracy "
-          f"{h['step_accuracy']:.3f} (chance {h['chance']:.3f}) [{s['train_seconds']:.0f} s]")
+          f"{h['step_accuracy']:.3f} (chance {h['chance']:.3f}), c_sem at the true step {h['true_step_cost']:.3f} at tau {h['tau']:g} "
+          f"(flat: {h['uniform_cost']:.3f}) [{s['train_seconds']:.0f} s]")
     return 0
 
 def load_profile_encoder(root: Path, cfg: dict):
@@ -1013,7 +1016,9 @@ def build_parser() -> argparse.ArgumentParser:
     esub = enc.add_subparsers(dest='encoder_command', metavar='ACTION')
     et = esub.add_parser('train', help="train the profile's small CLIP on its world's train split (skipped when already trained)",
                          description="Train the embedded profile's small CLIP (frames of the train split's expert paths with captions "
-                                     "from the house descriptions) and report its held-out semantic step accuracy.")
+                                     "from the house descriptions; with espa.encoder.route_weight > 0 also E-SPA's semantic cost of "
+                                     "each frame's true step among its route's sub-instructions, at the profile's tau) and report its "
+                                     "held-out semantic step accuracy and cost.")
     et.add_argument('--profile', default='embedded'); et.add_argument('--epochs', type=int)
     et.add_argument('--force', action='store_true'); et.add_argument('--quiet', action='store_true')
     et.set_defaults(func=cmd_encoder_train)

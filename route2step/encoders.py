@@ -21,8 +21,9 @@ from .navgrid import require
 
 # %% auto #0
 __all__ = ['TINY_CLIP_NAME', 'TINY_CLIP_CONFIG', 'FrameTextEncoder', 'register_model_config', 'OpenClipEncoder', 'tiny_clip',
-           'visible_landmarks', 'frame_caption', 'caption_pairs', 'multi_positive_loss', 'train_encoder',
-           'semantic_step_accuracy', 'train_world_encoder']
+           'visible_landmarks', 'frame_caption', 'RouteSteps', 'world_pairs', 'caption_pairs', 'multi_positive_loss',
+           'route_step_loss', 'frames_by_route', 'route_batch', 'train_encoder', 'semantic_step_accuracy',
+           'train_world_encoder']
 
 # %% ../nbs/22_encoders.ipynb #dc46cd39
 @runtime_checkable
@@ -157,32 +158,67 @@ def frame_caption(house, pose: Pose, rng: np.random.Generator) -> str:
     return _ROOM_T[int(rng.integers(len(_ROOM_T)))].format(r=r)
 
 # %% ../nbs/22_encoders.ipynb #7439a2cd
-def caption_pairs(world_dir: str | Path, split: str = 'train', stride: int = 2, width: int = 64, height: int = 48,
-                  seed: int = 0, max_episodes: int | None = None, progress: bool = False):
-    "Frames (N, height, width, 3) of a split's expert trajectories (every `stride`-th) and their captions."
+@dataclass(frozen=True)
+class RouteSteps:
+    "The true alignment behind training frames: frame i belongs to route `route[i]` and shows its step `step[i]`."
+    route: np.ndarray                           # (N,) index into sub_instructions
+    step: np.ndarray                            # (N,) the active step of the frame, 0-based
+    sub_instructions: list                      # one tuple of sub-instructions per route
+
+    def __post_init__(self):
+        if len(self.route) != len(self.step): raise ValueError(f"RouteSteps: {len(self.route)} routes but {len(self.step)} steps")
+        n = np.array([len(s) for s in self.sub_instructions])
+        if len(self.route) and (self.route.min() < 0 or self.route.max() >= len(n)):
+            raise ValueError(f"RouteSteps: route index out of range 0..{len(n) - 1}")
+        if len(self.route) and np.any((self.step < 0) | (self.step >= n[self.route])):
+            i = int(np.flatnonzero((self.step < 0) | (self.step >= n[self.route]))[0])
+            raise ValueError(f"RouteSteps: frame {i} has step {self.step[i]}, its route has {n[self.route[i]]} sub-instructions")
+
+def world_pairs(world_dir: str | Path, split: str = 'train', stride: int = 2, width: int = 64, height: int = 48,
+                seed: int = 0, max_episodes: int | None = None, progress: bool = False):
+    """Frames (N, height, width, 3) of a split's expert trajectories (every `stride`-th), their captions, and their
+    `RouteSteps` from the split's step annotations (`<split>_steps.json`; each frame takes one of its trajectory's
+    instructions at random), or None where the split has none."""
     from route2step.data import load_split
     from route2step.embedded import EmbeddedEnv
     from route2step.houses import read_house
+    from route2step.worlds import read_steps
     world = Path(world_dir)
-    sp = load_split(world / 'datasets' / 'R2R_embedded' / split / f"{split}.json.gz")
+    d = world / 'datasets' / 'R2R_embedded' / split
+    sp = load_split(d / f"{split}.json.gz")
+    al = read_steps(d / f"{split}_steps.json") if (d / f"{split}_steps.json").exists() else None
     rng = np.random.default_rng(seed)
     env = EmbeddedEnv(world / 'scene_datasets', width=width, height=height)
-    frames, caps, seen, houses = [], [], set(), {}
-    eps = [e for e in sp.episodes if (e.trajectory_id, e.scene_id) not in seen and not seen.add((e.trajectory_id, e.scene_id))]
-    eps = eps[:max_episodes] if max_episodes else eps
+    by_path = {}
+    for e in sp.episodes: by_path.setdefault((e.trajectory_id, e.scene_id), []).append(e)
+    groups = list(by_path.values())[:max_episodes] if max_episodes else list(by_path.values())
+    frames, caps, route, step, subs, houses = [], [], [], [], [], {}
     try:
         from tqdm.auto import tqdm
-        it = tqdm(eps, desc=f'frames ({split})', disable=not progress)
-    except ImportError: it = eps
-    for e in it:
+        it = tqdm(groups, desc=f'frames ({split})', disable=not progress)
+    except ImportError: it = groups
+    for group in it:
+        e = group[0]
         tr = sp.trajectories[e.episode_id]
         house = houses.setdefault(e.scene_id, read_house(world / 'scene_datasets' / e.scene_id))
+        if al is not None:
+            first = len(subs)
+            subs += [tuple(al[g.episode_id].sub_instructions) for g in group]
+            active = [al[g.episode_id].active_indices() for g in group]
         env.reset(options={'episode': e})
         for t in range(0, tr.T, stride):
             pose = tr.pose(t)
             frames.append(env.render(pose)); caps.append(frame_caption(house, pose, rng))
+            if al is not None:
+                j = int(rng.integers(len(group))); route.append(first + j); step.append(int(active[j][t]))
     env.close()
-    return np.stack(frames), caps
+    steps = RouteSteps(np.array(route, np.int64), np.array(step, np.int64), subs) if al is not None else None
+    return np.stack(frames), caps, steps
+
+def caption_pairs(world_dir: str | Path, split: str = 'train', stride: int = 2, width: int = 64, height: int = 48,
+                  seed: int = 0, max_episodes: int | None = None, progress: bool = False):
+    "Frames (N, height, width, 3) of a split's expert trajectories (every `stride`-th) and their captions."
+    return world_pairs(world_dir, split, stride, width, height, seed, max_episodes, progress)[:2]
 
 def multi_positive_loss(img, txt, scale, captions):
     "Symmetric InfoNCE where every pair with the same caption counts as a positive."
@@ -196,11 +232,46 @@ def multi_positive_loss(img, txt, scale, captions):
     lt = -(target * torch.log_softmax(logits.T, 1)).sum(1).mean()
     return (li + lt) / 2
 
+def route_step_loss(img, txt, first, count, step, tau: float = 0.05):
+    """E-SPA's semantic cost of the true alignment, averaged over frames: for frame i, −log softmax over its own
+    route's sub-instructions (rows `first[i]` … `first[i] + count[i] - 1` of `txt`) of the cosine similarity / τ, at
+    its true step. `img` (B, d) and `txt` (M, d) are unit-norm features."""
+    torch = require('torch', 'models')
+    logits = img @ txt.T / tau
+    cols = torch.arange(txt.shape[0], device=img.device)[None]
+    own = (cols >= first[:, None]) & (cols < (first + count)[:, None])
+    return torch.nn.functional.cross_entropy(logits.masked_fill(~own, float('-inf')), first + step)
+
+def frames_by_route(steps: RouteSteps) -> list:
+    "(route, its frame indices) for every route that has frames, in route order."
+    order = np.argsort(steps.route, kind='stable')
+    parts = np.split(order, np.cumsum(np.bincount(steps.route, minlength=len(steps.sub_instructions)))[:-1])
+    return [(r, a) for r, a in enumerate(parts) if len(a)]
+
+def route_batch(steps: RouteSteps, by_route: list, rng: np.random.Generator, routes: int = 16, per_route: int = 8):
+    """A batch for `route_step_loss`: `routes` random routes of `by_route` (`frames_by_route`), up to `per_route` random
+    frames each. Returns the frame indices, each frame's route's first text row and count, its step, and the texts."""
+    idx, first, count, texts = [], [], [], []
+    for j in rng.choice(len(by_route), size=min(routes, len(by_route)), replace=False):
+        r, f = by_route[j]
+        f = f if len(f) <= per_route else rng.choice(f, size=per_route, replace=False)
+        subs = steps.sub_instructions[r]
+        idx += list(f); first += [len(texts)] * len(f); count += [len(subs)] * len(f); texts += list(subs)
+    idx = np.array(idx, np.int64)
+    return idx, np.array(first, np.int64), np.array(count, np.int64), steps.step[idx], texts
+
 def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequence[str], *, epochs: int = 6, batch_size: int = 128,
-                  lr: float = 1e-3, weight_decay: float = 0.1, seed: int = 0, log=None, progress: bool = False) -> list[dict]:
-    "Train `encoder` contrastively on (frame, caption) pairs; returns the loss history (one entry per step)."
+                  lr: float = 1e-3, weight_decay: float = 0.1, seed: int = 0, route_steps: RouteSteps | None = None,
+                  route_weight: float = 0.0, tau: float = 0.05, routes_per_batch: int = 16, frames_per_route: int = 8,
+                  log=None, progress: bool = False) -> list[dict]:
+    """Train `encoder` contrastively on (frame, caption) pairs; with `route_steps` and `route_weight` > 0, each step also
+    adds `route_weight` × `route_step_loss` at E-SPA's τ on a batch of `routes_per_batch` routes (up to
+    `frames_per_route` frames each). Returns the loss history (one entry per step)."""
     torch = require('torch', 'models')
     torch.manual_seed(seed)
+    if route_weight and route_steps is None: raise ValueError("train_encoder: route_weight > 0 needs route_steps")
+    if route_steps is not None and len(route_steps.route) != len(frames):
+        raise ValueError(f"train_encoder: {len(frames)} frames but route_steps covers {len(route_steps.route)}")
     m = encoder.model; m.train()
     X = encoder.frames_tensor(list(frames))
     tok = encoder.tokenizer(list(captions)).to(encoder.device)
@@ -208,6 +279,9 @@ def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequen
     opt = torch.optim.AdamW(m.parameters(), lr=lr, weight_decay=weight_decay)
     sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=lr, total_steps=steps, pct_start=0.1)
     g = torch.Generator().manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    use_routes = bool(route_weight) and route_steps is not None
+    by_route = frames_by_route(route_steps) if use_routes else []
     hist, step = [], 0
     try:
         from tqdm.auto import tqdm
@@ -219,10 +293,20 @@ def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequen
         for s in range(0, n - batch_size + 1 if n >= batch_size else 1, batch_size):
             idx = perm[s:s + batch_size]
             img, txt, scale = m(X[idx], tok[idx])[:3]
-            loss = multi_positive_loss(img, txt, scale, [captions[i] for i in idx.tolist()])
+            cap_loss = multi_positive_loss(img, txt, scale, [captions[i] for i in idx.tolist()])
+            loss, rec = cap_loss, {}
+            if use_routes:
+                ridx, first, count, true_step, texts = route_batch(route_steps, by_route, rng, routes_per_batch, frames_per_route)
+                ridx = torch.as_tensor(ridx)
+                r_img = m.encode_image(X[ridx], normalize=True)
+                r_txt = m.encode_text(encoder.tokenizer(texts).to(encoder.device), normalize=True)
+                r_loss = route_step_loss(r_img, r_txt, torch.as_tensor(first), torch.as_tensor(count),
+                                         torch.as_tensor(true_step), tau)
+                loss = cap_loss + route_weight * r_loss
+                rec = {'caption_loss': cap_loss.item(), 'route_step_loss': r_loss.item()}
             opt.zero_grad(); loss.backward(); torch.nn.utils.clip_grad_norm_(m.parameters(), 1.0); opt.step(); sched.step()
             step += 1
-            rec = {'step': step, 'epoch': ep, 'loss': loss.item(), 'seconds': time.time() - t0}
+            rec = {'step': step, 'epoch': ep, 'loss': loss.item(), **rec, 'seconds': time.time() - t0}
             hist.append(rec)
             if log: log(rec)
             if bar is not None: bar.update(1); bar.set_postfix(loss=f"{rec['loss']:.3f}")
@@ -233,7 +317,8 @@ def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequen
 # %% ../nbs/22_encoders.ipynb #4887d422
 def semantic_step_accuracy(encoder, world_dir: str | Path, split: str = 'val_unseen', width: int = 64, height: int = 48,
                            tau: float = 0.05, max_episodes: int | None = None) -> dict:
-    "Per-frame accuracy of argmin c_sem against the true active step, and its chance level, on a split of a world."
+    """On a split of a world, per frame: how often argmin c_sem is the true active step (against the chance level 1/n),
+    and c_sem at the true step, the route-step loss (against log n, the cost of features that tell the steps apart not at all)."""
     from route2step.data import load_split
     from route2step.embedded import EmbeddedEnv
     from route2step.espa import semantic_cost
@@ -242,35 +327,47 @@ def semantic_step_accuracy(encoder, world_dir: str | Path, split: str = 'val_uns
     d = world / 'datasets' / 'R2R_embedded' / split
     sp, al = load_split(d / f"{split}.json.gz"), read_steps(d / f"{split}_steps.json")
     env = EmbeddedEnv(world / 'scene_datasets', width=width, height=height)
-    acc, chance = [], []
+    acc, chance, cost, flat = [], [], [], []
     for e in sp.episodes[:max_episodes] if max_episodes else sp.episodes:
         tr, a = sp.trajectories[e.episode_id], al[e.episode_id]
         env.reset(options={'episode': e})
         c = semantic_cost(encoder.encode_frames([env.render(tr.pose(t)) for t in range(tr.T)]), encoder.encode_texts(list(a.sub_instructions)), tau)
-        acc.append(float(np.mean(c.argmin(1) == a.active_indices()))); chance.append(1.0 / a.n)
+        k = np.asarray(a.active_indices())
+        acc.append(float(np.mean(c.argmin(1) == k))); chance.append(1.0 / a.n)
+        cost.append(float(np.mean(c[np.arange(len(k)), k]))); flat.append(math.log(a.n))
     env.close()
-    return {'split': split, 'episodes': len(acc), 'step_accuracy': float(np.mean(acc)), 'chance': float(np.mean(chance))}
+    return {'split': split, 'episodes': len(acc), 'step_accuracy': float(np.mean(acc)), 'chance': float(np.mean(chance)),
+            'tau': tau, 'true_step_cost': float(np.mean(cost)), 'uniform_cost': float(np.mean(flat))}
 
 def train_world_encoder(world_dir: str | Path, out_dir: str | Path, *, epochs: int = 6, stride: int = 2, batch_size: int = 128,
-                        lr: float = 1e-3, width: int = 64, height: int = 48, seed: int = 0, progress: bool = True, force: bool = False) -> dict:
+                        lr: float = 1e-3, width: int = 64, height: int = 48, seed: int = 0, route_weight: float = 0.0,
+                        tau: float = 0.05, progress: bool = True, force: bool = False) -> dict:
     "Train the embedded profile's small CLIP on a world and save it to `out_dir` (see above); returns the stage summary."
     world, out = Path(world_dir), Path(out_dir)
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
+    if route_weight < 0: raise ValueError(f"train_world_encoder: route_weight must be ≥ 0, got {route_weight}")
     settings = {'epochs': epochs, 'stride': stride, 'batch_size': batch_size, 'lr': lr, 'width': width, 'height': height, 'seed': seed,
                 'config': TINY_CLIP_CONFIG, 'world_generator': json.loads((world / 'world.json').read_text()).get('generator')}
+    if route_weight: settings.update(route_weight=route_weight, tau=tau)   # without it the settings (and the stage key) are as before
     if not force and (out / 'train.json').exists() and (out / 'model.pt').exists():
         done = json.loads((out / 'train.json').read_text())
-        if done.get('settings') == json.loads(json.dumps(settings)): return done
+        if done.get('settings') == json.loads(json.dumps(settings)):
+            if 'true_step_cost' not in done.get('held_out', {}):        # a stage trained before the cost was recorded
+                done['held_out'] = semantic_step_accuracy(OpenClipEncoder.load(out), world, 'val_unseen', width, height, tau=tau)
+                with atomic_write(out / 'train.json') as f: json.dump(done, f, indent=1)
+            return done
     torch = require('torch', 'models'); torch.set_num_threads(cpu_threads())
     t0 = time.time()
-    X, caps = caption_pairs(world, 'train', stride=stride, width=width, height=height, seed=seed, progress=progress)
+    X, caps, steps = world_pairs(world, 'train', stride=stride, width=width, height=height, seed=seed, progress=progress)
+    if route_weight and steps is None: raise FileNotFoundError(f"{world}: route_weight > 0 needs the train split's step annotations (train_steps.json)")
     enc = tiny_clip(seed=seed)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / 'history.jsonl', 'w') as logf:
-        hist = train_encoder(enc, X, caps, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed, progress=progress,
+        hist = train_encoder(enc, X, caps, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed, route_steps=steps,
+                             route_weight=route_weight, tau=tau, progress=progress,
                              log=lambda r: (logf.write(json.dumps(r) + '\n'), logf.flush()))
     enc.save(out)
     summary = {'settings': settings, 'pairs': len(caps), 'steps': len(hist), 'final_loss': hist[-1]['loss'] if hist else None,
-               'train_seconds': time.time() - t0, 'held_out': semantic_step_accuracy(enc, world, 'val_unseen', width, height)}
+               'train_seconds': time.time() - t0, 'held_out': semantic_step_accuracy(enc, world, 'val_unseen', width, height, tau=tau)}
     with atomic_write(out / 'train.json') as f: json.dump(summary, f, indent=1)
     return summary
