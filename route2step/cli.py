@@ -152,7 +152,8 @@ def cmd_encoder_train(args) -> int:
     from route2step.espa import profile_espa_config
     s = train_world_encoder(_abs(root, w['out']), _abs(root, e['out']), epochs=args.epochs or e.get('epochs', 6), stride=e.get('stride', 2),
                             width=e.get('frame_width', 64), height=e.get('frame_height', 48), seed=e.get('seed', 0),
-                            route_weight=e.get('route_weight', 0.0), tau=profile_espa_config(cfg).tau,
+                            route_weight=e.get('route_weight', 0.0), route_smoothing=e.get('route_smoothing', 0.0),
+                            tau=profile_espa_config(cfg).tau,
                             progress=not args.quiet, force=args.force)
     h = s['held_out']
     print(f"encoder in {e['out']}: {s['pairs']} pairs, {s['steps']} steps, loss {s['final_loss']:.3f}; held-out step accuracy "

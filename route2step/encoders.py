@@ -232,15 +232,20 @@ def multi_positive_loss(img, txt, scale, captions):
     lt = -(target * torch.log_softmax(logits.T, 1)).sum(1).mean()
     return (li + lt) / 2
 
-def route_step_loss(img, txt, first, count, step, tau: float = 0.05):
+def route_step_loss(img, txt, first, count, step, tau: float = 0.05, smoothing: float = 0.0):
     """E-SPA's semantic cost of the true alignment, averaged over frames: for frame i, −log softmax over its own
     route's sub-instructions (rows `first[i]` … `first[i] + count[i] - 1` of `txt`) of the cosine similarity / τ, at
-    its true step. `img` (B, d) and `txt` (M, d) are unit-norm features."""
+    its true step. `img` (B, d) and `txt` (M, d) are unit-norm features. With `smoothing` ε the target puts ε on the
+    route's steps evenly: (1 − ε) · that cost + ε · the mean cost over the route's steps."""
     torch = require('torch', 'models')
+    if not 0 <= smoothing < 1: raise ValueError(f"route_step_loss: smoothing must be in [0, 1), got {smoothing}")
     logits = img @ txt.T / tau
     cols = torch.arange(txt.shape[0], device=img.device)[None]
     own = (cols >= first[:, None]) & (cols < (first + count)[:, None])
-    return torch.nn.functional.cross_entropy(logits.masked_fill(~own, float('-inf')), first + step)
+    logp = torch.log_softmax(logits.masked_fill(~own, float('-inf')), 1)
+    true_cost = -logp.gather(1, (first + step)[:, None])[:, 0]
+    mean_cost = -logp.masked_fill(~own, 0.0).sum(1) / count
+    return ((1 - smoothing) * true_cost + smoothing * mean_cost).mean()
 
 def frames_by_route(steps: RouteSteps) -> list:
     "(route, its frame indices) for every route that has frames, in route order."
@@ -262,10 +267,10 @@ def route_batch(steps: RouteSteps, by_route: list, rng: np.random.Generator, rou
 
 def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequence[str], *, epochs: int = 6, batch_size: int = 128,
                   lr: float = 1e-3, weight_decay: float = 0.1, seed: int = 0, route_steps: RouteSteps | None = None,
-                  route_weight: float = 0.0, tau: float = 0.05, routes_per_batch: int = 16, frames_per_route: int = 8,
-                  log=None, progress: bool = False) -> list[dict]:
+                  route_weight: float = 0.0, tau: float = 0.05, route_smoothing: float = 0.0, routes_per_batch: int = 16,
+                  frames_per_route: int = 8, log=None, progress: bool = False) -> list[dict]:
     """Train `encoder` contrastively on (frame, caption) pairs; with `route_steps` and `route_weight` > 0, each step also
-    adds `route_weight` × `route_step_loss` at E-SPA's τ on a batch of `routes_per_batch` routes (up to
+    adds `route_weight` × `route_step_loss` at E-SPA's τ (label smoothing `route_smoothing`) on a batch of `routes_per_batch` routes (up to
     `frames_per_route` frames each). Returns the loss history (one entry per step)."""
     torch = require('torch', 'models')
     torch.manual_seed(seed)
@@ -301,7 +306,7 @@ def train_encoder(encoder: OpenClipEncoder, frames: np.ndarray, captions: Sequen
                 r_img = m.encode_image(X[ridx], normalize=True)
                 r_txt = m.encode_text(encoder.tokenizer(texts).to(encoder.device), normalize=True)
                 r_loss = route_step_loss(r_img, r_txt, torch.as_tensor(first), torch.as_tensor(count),
-                                         torch.as_tensor(true_step), tau)
+                                         torch.as_tensor(true_step), tau, route_smoothing)
                 loss = cap_loss + route_weight * r_loss
                 rec = {'caption_loss': cap_loss.item(), 'route_step_loss': r_loss.item()}
             opt.zero_grad(); loss.backward(); torch.nn.utils.clip_grad_norm_(m.parameters(), 1.0); opt.step(); sched.step()
@@ -341,14 +346,14 @@ def semantic_step_accuracy(encoder, world_dir: str | Path, split: str = 'val_uns
 
 def train_world_encoder(world_dir: str | Path, out_dir: str | Path, *, epochs: int = 6, stride: int = 2, batch_size: int = 128,
                         lr: float = 1e-3, width: int = 64, height: int = 48, seed: int = 0, route_weight: float = 0.0,
-                        tau: float = 0.05, progress: bool = True, force: bool = False) -> dict:
+                        route_smoothing: float = 0.0, tau: float = 0.05, progress: bool = True, force: bool = False) -> dict:
     "Train the embedded profile's small CLIP on a world and save it to `out_dir` (see above); returns the stage summary."
     world, out = Path(world_dir), Path(out_dir)
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
     if route_weight < 0: raise ValueError(f"train_world_encoder: route_weight must be ≥ 0, got {route_weight}")
     settings = {'epochs': epochs, 'stride': stride, 'batch_size': batch_size, 'lr': lr, 'width': width, 'height': height, 'seed': seed,
                 'config': TINY_CLIP_CONFIG, 'world_generator': json.loads((world / 'world.json').read_text()).get('generator')}
-    if route_weight: settings.update(route_weight=route_weight, tau=tau)   # without it the settings (and the stage key) are as before
+    if route_weight: settings.update(route_weight=route_weight, tau=tau, **({'route_smoothing': route_smoothing} if route_smoothing else {}))   # without it the settings (and the stage key) are as before
     if not force and (out / 'train.json').exists() and (out / 'model.pt').exists():
         done = json.loads((out / 'train.json').read_text())
         if done.get('settings') == json.loads(json.dumps(settings)):
@@ -364,7 +369,7 @@ def train_world_encoder(world_dir: str | Path, out_dir: str | Path, *, epochs: i
     out.mkdir(parents=True, exist_ok=True)
     with open(out / 'history.jsonl', 'w') as logf:
         hist = train_encoder(enc, X, caps, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed, route_steps=steps,
-                             route_weight=route_weight, tau=tau, progress=progress,
+                             route_weight=route_weight, tau=tau, route_smoothing=route_smoothing, progress=progress,
                              log=lambda r: (logf.write(json.dumps(r) + '\n'), logf.flush()))
     enc.save(out)
     summary = {'settings': settings, 'pairs': len(caps), 'steps': len(hist), 'final_loss': hist[-1]['loss'] if hist else None,

@@ -120,7 +120,8 @@ def encoder_name(cfg: dict) -> str:
     if enc.get('kind') == 'tiny_clip':
         from route2step.encoders import TINY_CLIP_CONFIG
         v = TINY_CLIP_CONFIG['vision_cfg']
-        how = f" on captions + E-SPA's route-step loss x{enc['route_weight']:g}" if enc.get('route_weight') else ''
+        how = (f" on captions + E-SPA's route-step loss x{enc['route_weight']:g}" + (f" (label smoothing {enc['route_smoothing']:g})" if enc.get('route_smoothing') else '')
+               if enc.get('route_weight') else '')
         return f"small CLIP trained here{how} (ViT {v['layers']}x{v['width']}, {v['image_size']}x{v['image_size']} input)"
     return 'none'
 
