@@ -23,7 +23,11 @@ sensor:
   height: 96
   hfov_deg: 79
 # E-SPA: the paper's settings (ESPAConfig defaults) and the embedded profile's frame-text encoder, a small CLIP
-# trained on the world's train split (route2step encoder train).
+# trained on the world's train split (route2step encoder train): captions, plus E-SPA's own semantic cost of each
+# frame's true step among its route's sub-instructions at the paper's tau (route_weight), label-smoothed so that it
+# stays calibrated on houses never seen (route_smoothing). Measured on val_unseen (100 episodes, tau 0.05): captions
+# alone leave E-SPA full worse than action + duration (4.23 against 2.47 frames mean boundary error); with the
+# route-step loss unsmoothed 2.76 (its cost at the true step, 1.28, is above the flat log n, 1.24), smoothed 0.2 2.36.
 espa:
   encoder:
     kind: tiny_clip
@@ -32,6 +36,8 @@ espa:
     stride: 2
     frame_width: 64
     frame_height: 48
+    route_weight: 1.0
+    route_smoothing: 0.2
 # The analogue of the paper's pretrained ViT (route2step vision): the tiny models' vision tower trained on pretext
 # tasks over the train houses' frames (every 2nd expert frame and 1,500 random poses per house), then frozen in every
 # model; held-out scores in runs/embedded/vision/vision.json.
