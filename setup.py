@@ -8,9 +8,9 @@ Extras (heavy parts stay optional so that `import route2step` needs only the bas
   espa    numba, for E-SPA's dynamic program (a numpy fallback runs without it)
   deploy  the deployment server (FastAPI + uvicorn) and its HTTP client (httpx)
   video   episode videos: imageio with the ffmpeg binary that imageio-ffmpeg bundles
-  robot   the GO2 + D455 robot client: pyrealsense2 (Unitree's unitree_sdk2py installs from its GitHub, see README)
+  robot   the GO2 + D455 robot client: pyrealsense2 (Unitree's unitree_sdk2py installs from its GitHub, see nbs/46_robot.ipynb)
   all     everything above
-habitat-sim (the `paper` profile's simulator) has no PyPI wheel: install it with conda, see README.
+habitat-sim (the `paper` profile's simulator) has no PyPI wheel: build v0.2.4 from source, see nbs/16_habitat.ipynb.
 """
 from configparser import ConfigParser
 import setuptools
