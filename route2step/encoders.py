@@ -350,7 +350,10 @@ def train_world_encoder(world_dir: str | Path, out_dir: str | Path, *, epochs: i
     "Train the embedded profile's small CLIP on a world and save it to `out_dir` (see above); returns the stage summary."
     world, out = Path(world_dir), Path(out_dir)
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
-    if route_weight < 0: raise ValueError(f"train_world_encoder: route_weight must be ≥ 0, got {route_weight}")
+    for name, v, hi in (('route_weight', route_weight, math.inf), ('route_smoothing', route_smoothing, 1.0)):   # before any frame is rendered
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0 <= v < hi:
+            raise ValueError(f"train_world_encoder: {name} (the profile's espa.encoder.{name}) must be a number ≥ 0"
+                             + (f" and < {hi:g}" if hi < math.inf else '') + f", got {v!r}")
     settings = {'epochs': epochs, 'stride': stride, 'batch_size': batch_size, 'lr': lr, 'width': width, 'height': height, 'seed': seed,
                 'config': TINY_CLIP_CONFIG, 'world_generator': json.loads((world / 'world.json').read_text()).get('generator')}
     if route_weight: settings.update(route_weight=route_weight, tau=tau, **({'route_smoothing': route_smoothing} if route_smoothing else {}))   # without it the settings (and the stage key) are as before
