@@ -26,13 +26,14 @@ class EmbeddedEnv:
                  camera_height: float = 1.25, max_steps: int = MAX_EPISODE_STEPS, forward_step: float = FORWARD_STEP_M,
                  turn_deg: float = TURN_ANGLE_DEG, success_distance: float = SUCCESS_DISTANCE_M, render: bool = True,
                  lighting: bool = True, grid_res: float = 0.05, agent_radius: float = 0.1, agent_height: float = 1.5,
-                 max_step_height: float = 0.2, expert_radius: float = 0.25):
+                 max_step_height: float = 0.2, expert_radius: float = 0.25, allow_sliding: bool = False):
         self.scenes_dir = Path(scenes_dir) if scenes_dir is not None else None
         self.size = (int(width), int(height))
         self.hfov_deg, self.camera_height, self.lighting = float(hfov_deg), float(camera_height), lighting
         self.max_steps, self.forward_step, self.turn = int(max_steps), float(forward_step), math.radians(turn_deg)
         self.turn_deg = float(turn_deg)
         self.success_distance, self.render_frames, self.expert_radius = float(success_distance), bool(render), float(expert_radius)
+        self.allow_sliding = bool(allow_sliding)      # slide along walls on a blocked move, as habitat-sim's allow_sliding
         self.grid_kw = dict(res=grid_res, agent_radius=agent_radius, agent_height=agent_height, max_step=max_step_height)
         self.scene_path: Path | None = None
         self.grid: ng.NavGrid | None = None
@@ -158,7 +159,7 @@ class EmbeddedEnv:
 
     def _move(self, pose: Pose, a: Action) -> tuple[Pose, bool]:
         if a == Action.MOVE_FORWARD:
-            p, collided = ng.move(self.grid, pose.position, pose.heading, self.forward_step)
+            p, collided = ng.move(self.grid, pose.position, pose.heading, self.forward_step, sliding=self.allow_sliding)
             return Pose(p, pose.heading), bool(collided)
         if a == Action.TURN_LEFT: return Pose(pose.position, pose.heading + self.turn), False
         if a == Action.TURN_RIGHT: return Pose(pose.position, pose.heading - self.turn), False

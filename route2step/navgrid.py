@@ -241,14 +241,35 @@ def floor_height(g: NavGrid, x: float, z: float, y_hint: float) -> float:
     i, j = g.cell_of(x, z)
     return float(_layer_near(g, i, j, y_hint)[0][0])
 
-def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M, substep: float = 0.025):
-    "Vectorised `move` of M agents: (new positions (M, 3), collided (M,))."
+def _slide_batch(g: NavGrid, p0, f, distance: float, n: int):
+    "`move_batch` with sliding (see above): substep by substep from where the agent is, a blocked substep keeps its larger free axis part."
+    cur, ds = p0.copy(), distance / n
+    hit, stuck = np.zeros(len(p0), bool), np.zeros(len(p0), bool)
+    fx, fz = np.stack([f[:, 0], 0 * f[:, 0], 0 * f[:, 0]], 1), np.stack([0 * f[:, 2], 0 * f[:, 2], f[:, 2]], 1)
+    first, second = np.where((np.abs(f[:, 0]) >= np.abs(f[:, 2]))[:, None], fx, fz), np.where((np.abs(f[:, 0]) >= np.abs(f[:, 2]))[:, None], fz, fx)
+    for s in range(1, n + 1):
+        done = np.zeros(len(p0), bool) | stuck
+        for k, d in enumerate((f, first, second)):
+            # until a substep is blocked, the same substeps as without sliding (bit for bit); then from where it slid to
+            q = np.where(hit[:, None], cur + d * ds, p0 + f * (distance * s / n)) if k == 0 else cur + d * ds
+            i, j = g.cell_of(q[:, 0], q[:, 2])
+            y, _ = _layer_near(g, i, j, cur[:, 1])
+            ok = ~done & ~np.isnan(y) & (np.abs(d[:, [0, 2]]).sum(1) > 1e-12)
+            if k == 0: hit |= ~done & ~ok
+            cur[ok] = np.stack([q[ok, 0], y[ok], q[ok, 2]], 1)
+            done |= ok
+        stuck |= ~done
+    return cur, hit
+
+def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M, substep: float = 0.025, sliding: bool = False):
+    "Vectorised `move` of M agents: (new positions (M, 3), collided (M,)); `sliding`: along what blocks them (see above)."
     p0 = np.atleast_2d(np.asarray(positions, dtype=float))
     # headings are rounded to 1e-9 rad: a heading read back from a quaternion differs from the original by ~1e-16,
     # which must not decide on which side of a cell boundary a substep lands (replays must be exact)
     h = canonical_heading(np.broadcast_to(np.asarray(headings, dtype=float), (len(p0),)))
     f = np.stack([-np.sin(h), np.zeros_like(h), -np.cos(h)], 1)
     n = max(1, int(math.ceil(distance / substep)))
+    if sliding: return _slide_batch(g, p0, f, distance, n)
     cur = p0.copy()
     blocked = np.zeros(len(p0), bool)
     for s in range(1, n + 1):
@@ -260,9 +281,9 @@ def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M
         cur[live] = np.stack([q[live, 0], y[live], q[live, 2]], 1)
     return cur, blocked
 
-def move(g: NavGrid, position, heading: float, distance: float = FORWARD_STEP_M, substep: float = 0.025):
+def move(g: NavGrid, position, heading: float, distance: float = FORWARD_STEP_M, substep: float = 0.025, sliding: bool = False):
     "Move `distance` along `heading`; returns (new position, collided)."
-    p, hit = move_batch(g, [position], [heading], distance, substep)
+    p, hit = move_batch(g, [position], [heading], distance, substep, sliding)
     return p[0], bool(hit[0])
 
 # %% ../nbs/11_navgrid.ipynb #0f963f7b

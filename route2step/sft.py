@@ -26,10 +26,10 @@ from .vision import tower_path
 
 # %% auto #0
 __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
-           'near_goal_samples', 'off_path_samples', 'noisy_expert_samples', 'write_samples', 'read_samples',
-           'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length',
-           'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer',
-           'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
+           'near_goal_samples', 'off_path_samples', 'wall_contact_samples', 'noisy_expert_samples', 'write_samples',
+           'read_samples', 'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate',
+           'sample_length', 'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora',
+           'resuming_trainer', 'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
            'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'rxr_train_files', 'stage_samples',
            'train_stage']
 
@@ -132,6 +132,27 @@ def near_goal_samples(episodes, trajectories: dict, alignments: dict, module: st
                                    InterfaceState(None, stop=True), [STOP], template, f"{e.episode_id}:goal{j}")
     return out
 
+def _route_states(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate, source: str, tag: str,
+                  seed: int, stream: int, draw) -> list[dict]:
+    """Samples of states drawn once per route and shared by its instructions: `draw(tr, rng)` (after `env.reset` on the
+    route's first episode) gives (frame j, the poses after the expert's first j, the expert's chunk) items, each a sample
+    of `module` told the active step of frame j with Normal."""
+    out, drawn = [], {}
+    for e in episodes:
+        if e.episode_id not in trajectories or e.episode_id not in alignments: continue
+        tr, al = trajectories[e.episode_id], alignments[e.episode_id]
+        key = (e.scene_id, e.trajectory_id)
+        if key not in drawn:
+            rng = np.random.default_rng([seed, int(zlib.crc32(repr(key).encode())), stream])
+            env.reset(options={'episode': e})
+            drawn[key] = draw(e, tr, rng)
+        for i, (j, tail, chunk) in enumerate(drawn[key]):
+            base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': source,
+                    'frame_t': j, 'active_index': al.active_index(j)}
+            out += state_samples(module, base, _poses(tr, range(j)) + tail, InterfaceState(al.active_sub_instruction(j)), None,
+                                 chunk, template, f"{e.episode_id}:{tag}{i}")
+    return out
+
 def off_path_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
                      per_route: int = 20, radius: float = 1.2, seed: int = 0) -> list[dict]:
     """Expert actions off the path (see above): per route, `per_route` walkable poses within `radius` of a random expert
@@ -140,30 +161,45 @@ def off_path_samples(episodes, trajectories: dict, alignments: dict, module: str
     action task only: what the modules are told stays the expert's."""
     if module == 'mia': return []
     from route2step import navgrid as ng
-    out, drawn = [], {}
-    for e in episodes:
-        if e.episode_id not in trajectories or e.episode_id not in alignments: continue
-        tr, al = trajectories[e.episode_id], alignments[e.episode_id]
-        key = (e.scene_id, e.trajectory_id)
-        if key not in drawn:
-            rng = np.random.default_rng([seed, int(zlib.crc32(repr(key).encode())), 1])
-            env.reset(options={'episode': e}); g = env.grid
-            comp = g.components[int(ng.snap(g, tr.positions[0])[0])]
-            items = []
-            for _ in range(per_route):
-                j = int(rng.integers(tr.T)); c = tr.positions[j]
-                near = np.flatnonzero((np.linalg.norm(g.positions - c, axis=1) <= radius) & (g.components == comp)
-                                      & (np.abs(g.positions[:, 1] - c[1]) < 0.3))
-                if not len(near): continue
-                pose = Pose(g.positions[int(rng.choice(near))], float(tr.headings[j] + rng.uniform(-math.pi, math.pi)))
-                items.append((j, pose, int(rng.integers(1, 4)), expert_chunk_from(env, pose, e.goal_position)))
-            drawn[key] = items
-        for i, (j, pose, rep, chunk) in enumerate(drawn[key]):
-            base = {'episode_id': e.episode_id, 'scene_id': e.scene_id, 'instruction': e.instruction_text, 'source': 'off-path',
-                    'frame_t': j, 'active_index': al.active_index(j)}
-            out += state_samples(module, base, _history(tr, j, pose, rep), InterfaceState(al.active_sub_instruction(j)), None,
-                                   chunk, template, f"{e.episode_id}:off{i}")
-    return out
+    def draw(e, tr, rng):
+        g = env.grid
+        comp = g.components[int(ng.snap(g, tr.positions[0])[0])]
+        items = []
+        for _ in range(per_route):
+            j = int(rng.integers(tr.T)); c = tr.positions[j]
+            near = np.flatnonzero((np.linalg.norm(g.positions - c, axis=1) <= radius) & (g.components == comp)
+                                  & (np.abs(g.positions[:, 1] - c[1]) < 0.3))
+            if not len(near): continue
+            pose = Pose(g.positions[int(rng.choice(near))], float(tr.headings[j] + rng.uniform(-math.pi, math.pi)))
+            items.append((j, [pose.to_dict()] * int(rng.integers(1, 4)), expert_chunk_from(env, pose, e.goal_position)))
+        return items
+    return _route_states(episodes, trajectories, alignments, module, env, template, 'off-path', 'off', seed, 1, draw)
+
+def wall_contact_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
+                         per_route: int = 10, max_walk: int = 40, seed: int = 0) -> list[dict]:
+    """Expert actions against a wall (see above): per route, `per_route` draws of a random expert frame and a random
+    heading, walked forward (at most `max_walk` moves) until a move is blocked; the history is the expert's poses
+    before that frame, the poses walked and the blocked pose 1-4 times; the answer is the expert's chunk toward the
+    goal from the blocked pose, with the active step of the frame and Normal. Draws that never meet a wall are
+    dropped. MAG and the action task only."""
+    if module == 'mia': return []
+    if not (isinstance(per_route, int) and per_route >= 0): raise ValueError(f"per_route must be a whole number >= 0, got {per_route!r}")
+    if not (isinstance(max_walk, int) and max_walk >= 1): raise ValueError(f"max_walk must be a whole number >= 1, got {max_walk!r}")
+    from route2step import navgrid as ng
+    def draw(e, tr, rng):
+        items = []
+        for _ in range(per_route):
+            j = int(rng.integers(tr.T)); h = float(tr.headings[j] + rng.uniform(-math.pi, math.pi)); rep = int(rng.integers(1, 5))
+            pos, walked = np.asarray(tr.positions[j], float), []
+            for _ in range(max_walk):
+                walked.append(Pose(pos, h).to_dict())
+                pos, hit = ng.move(env.grid, pos, h, env.forward_step)
+                if hit: break
+            if not hit: continue                                      # open floor all the way: not a wall contact
+            wall = Pose(pos, h)
+            items.append((j, walked + [wall.to_dict()] * rep, expert_chunk_from(env, wall, e.goal_position)))
+        return items
+    return _route_states(episodes, trajectories, alignments, module, env, template, 'wall-contact', 'wall', seed, 3, draw)
 
 def noisy_expert_samples(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate = COMPACT,
                          noise: float = 0.3, stride: int = 3, horizon: float = 2.0, seed: int = 0) -> list[dict]:
@@ -542,7 +578,7 @@ def stage_settings(cfg: dict, module: str) -> dict:
     mod = dict(s.get(module) or {})
     train = {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__}
     for opt, known in (('near_goal', ('per_route', 'radius', 'heading_deg')), ('off_path', ('per_route', 'radius')),
-                       ('noisy_expert', ('noise', 'stride', 'horizon'))):
+                       ('noisy_expert', ('noise', 'stride', 'horizon')), ('wall_contact', ('per_route', 'max_walk'))):
         v = mod.get(opt, s.get(opt))
         if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
             raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
@@ -555,7 +591,9 @@ def stage_settings(cfg: dict, module: str) -> dict:
             'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
             'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path')),
             'stop_within': float(stop_within),
-            'noisy_expert': mod.get('noisy_expert', s.get('noisy_expert'))}
+            'noisy_expert': mod.get('noisy_expert', s.get('noisy_expert')),
+            # a key only when set, so that the stages trained before this option keep their key
+            **({'wall_contact': wc} if (wc := mod.get('wall_contact', s.get('wall_contact'))) else {})}
 
 def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
     "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
@@ -625,12 +663,13 @@ def stage_samples(root, cfg: dict, module: str) -> tuple[list[dict], list[str]]:
     samples = []
     for eps, trs, al in parts:
         samples += expert_samples(eps, trs, al, module, template, stride=st['stride'], stop_within=st['stop_within'])
-    if st['near_goal'] or st['off_path'] or st['noisy_expert']:
+    if st['near_goal'] or st['off_path'] or st['noisy_expert'] or st.get('wall_contact'):
         env = env_factory(root, cfg, render=False)()
         for eps, trs, al in parts:
             if st['near_goal']: samples += near_goal_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['near_goal'])
             if st['off_path']: samples += off_path_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['off_path'])
             if st['noisy_expert']: samples += noisy_expert_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['noisy_expert'])
+            if st.get('wall_contact'): samples += wall_contact_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['wall_contact'])
         env.close()
     return samples, texts
 

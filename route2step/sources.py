@@ -186,6 +186,10 @@ def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None
     from route2step.sim import make_env
     sensor = cfg.get('sensor') or {}
     kw = {'scenes_dir': str(scenes_dir(root, cfg)), 'width': int(width or sensor.get('width', 64)), 'height': int(height or sensor.get('height', 48))}
+    if 'allow_sliding' in cfg:                     # a blocked move slides along the wall (habitat-sim's allow_sliding)
+        if not isinstance(cfg['allow_sliding'], bool):
+            raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: allow_sliding must be true or false, got {cfg['allow_sliding']!r}")
+        kw['allow_sliding'] = cfg['allow_sliding']
     if simulator(cfg) == 'embedded':
         if not render: kw['render'] = False
         return partial(make_env, 'embedded', **kw)
