@@ -245,8 +245,9 @@ def _slide_batch(g: NavGrid, p0, f, distance: float, n: int):
     "`move_batch` with sliding (see above): substep by substep from where the agent is, a blocked substep keeps its larger free axis part."
     cur, ds = p0.copy(), distance / n
     hit, stuck = np.zeros(len(p0), bool), np.zeros(len(p0), bool)
-    fx, fz = np.stack([f[:, 0], 0 * f[:, 0], 0 * f[:, 0]], 1), np.stack([0 * f[:, 2], 0 * f[:, 2], f[:, 2]], 1)
-    first, second = np.where((np.abs(f[:, 0]) >= np.abs(f[:, 2]))[:, None], fx, fz), np.where((np.abs(f[:, 0]) >= np.abs(f[:, 2]))[:, None], fz, fx)
+    fx, fz = f * np.array([1.0, 0.0, 0.0]), f * np.array([0.0, 0.0, 1.0])      # the substep's two axis-aligned parts
+    larger_x = (np.abs(f[:, 0]) >= np.abs(f[:, 2]))[:, None]
+    first, second = np.where(larger_x, fx, fz), np.where(larger_x, fz, fx)
     for s in range(1, n + 1):
         done = np.zeros(len(p0), bool) | stuck
         for k, d in enumerate((f, first, second)):
