@@ -21,10 +21,10 @@ from .navgrid import require
 # %% auto #0
 __all__ = ['PRETEXT_COLUMNS', 'FREE_WALK_MAX_M', 'ROOM_CLASSES', 'NO_CLASS', 'column_bearings', 'column_of_bearing',
            'pretext_labels', 'build_tower', 'pretext_heads', 'pretext_loss', 'VisionConfig', 'pretext_poses',
-           'pretext_dataset', 'image_processor', 'merged_tokens', 'train_tower', 'pretext_scores', 'tower_digest',
-           'pose_key', 'FeatureStore', 'steering_labels', 'stopping_labels', 'linear_probe', 'probe_frames',
-           'probe_table', 'tower_feature_fn', 'pixel_feature_fn', 'vision_settings', 'tower_path', 'save_tower',
-           'load_tower_weights', 'train_vision_stage']
+           'pretext_dataset', 'image_processor', 'merged_token_count', 'merged_tokens', 'train_tower', 'pretext_scores',
+           'tower_digest', 'pose_key', 'FeatureStore', 'steering_labels', 'stopping_labels', 'linear_probe',
+           'probe_frames', 'probe_table', 'tower_feature_fn', 'pixel_feature_fn', 'vision_settings', 'tower_path',
+           'save_tower', 'load_tower_weights', 'train_vision_stage']
 
 # %% ../nbs/27_vision.ipynb #b7df8b15
 PRETEXT_COLUMNS = 8
@@ -197,6 +197,12 @@ def image_processor(image_size: int = 56):
     require('transformers', 'models')
     from transformers import Qwen2VLImageProcessor
     return Qwen2VLImageProcessor(min_pixels=image_size ** 2, max_pixels=image_size ** 2, patch_size=14, merge_size=2, temporal_patch_size=2)
+
+def merged_token_count(width: int, height: int, image_size: int = 56) -> int:
+    """The merged tokens of one `width`×`height` frame under `image_processor(image_size)`: the processor keeps the
+    frame's aspect (a 64×48 frame is 56×56 pixels at image_size 56, 4 tokens; 112×84 at 84, 12 tokens, not 9)."""
+    g = image_processor(image_size)(images=[np.zeros((int(height), int(width), 3), np.uint8)], return_tensors='pt')['image_grid_thw'][0]
+    return int(g.prod()) // 4
 
 def merged_tokens(tower, frames: Sequence[np.ndarray], processor):
     "The tower's merged tokens of each frame, flattened: (frames, tokens × width)."
@@ -432,7 +438,7 @@ def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool =
     from route2step.models import TINY_SIZES
     width = TINY_SIZES[vc.size]['text']['hidden_size']
     tower = build_tower(vc.size, seed=vc.seed)
-    heads = pretext_heads((vc.image_size // 28) ** 2, width, vc.columns, seed=vc.seed)
+    heads = pretext_heads(merged_token_count(vc.frame_width, vc.frame_height, vc.image_size), width, vc.columns, seed=vc.seed)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / 'history.jsonl', 'w') as logf:
         hist = train_tower(tower, heads, frames, labels, vc, progress=progress,
