@@ -33,7 +33,8 @@ class EmbeddedEnv:
         self.max_steps, self.forward_step, self.turn = int(max_steps), float(forward_step), math.radians(turn_deg)
         self.turn_deg = float(turn_deg)
         self.success_distance, self.render_frames, self.expert_radius = float(success_distance), bool(render), float(expert_radius)
-        self.allow_sliding = bool(allow_sliding)      # slide along walls on a blocked move, as habitat-sim's allow_sliding
+        if not isinstance(allow_sliding, bool): raise ValueError(f"allow_sliding must be True or False, got {allow_sliding!r}")
+        self.allow_sliding = allow_sliding            # slide along walls on a blocked move, as habitat-sim's allow_sliding
         self.grid_kw = dict(res=grid_res, agent_radius=agent_radius, agent_height=agent_height, max_step=max_step_height)
         self.scene_path: Path | None = None
         self.grid: ng.NavGrid | None = None

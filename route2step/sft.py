@@ -134,7 +134,7 @@ def near_goal_samples(episodes, trajectories: dict, alignments: dict, module: st
 
 def _route_states(episodes, trajectories: dict, alignments: dict, module: str, env, template: PromptTemplate, source: str, tag: str,
                   seed: int, stream: int, draw) -> list[dict]:
-    """Samples of states drawn once per route and shared by its instructions: `draw(tr, rng)` (after `env.reset` on the
+    """Samples of states drawn once per route and shared by its instructions: `draw(episode, trajectory, rng)` (after `env.reset` on the
     route's first episode) gives (frame j, the poses after the expert's first j, the expert's chunk) items, each a sample
     of `module` told the active step of frame j with Normal."""
     out, drawn = [], {}
@@ -183,8 +183,8 @@ def wall_contact_samples(episodes, trajectories: dict, alignments: dict, module:
     goal from the blocked pose, with the active step of the frame and Normal. Draws that never meet a wall are
     dropped. MAG and the action task only."""
     if module == 'mia': return []
-    if not (isinstance(per_route, int) and per_route >= 0): raise ValueError(f"per_route must be a whole number >= 0, got {per_route!r}")
-    if not (isinstance(max_walk, int) and max_walk >= 1): raise ValueError(f"max_walk must be a whole number >= 1, got {max_walk!r}")
+    if isinstance(per_route, bool) or not (isinstance(per_route, int) and per_route >= 0): raise ValueError(f"per_route must be a whole number >= 0, got {per_route!r}")
+    if isinstance(max_walk, bool) or not (isinstance(max_walk, int) and max_walk >= 1): raise ValueError(f"max_walk must be a whole number >= 1, got {max_walk!r}")
     from route2step import navgrid as ng
     def draw(e, tr, rng):
         items = []
