@@ -30,6 +30,8 @@ turn_angle_deg: 15
 max_episode_steps: 500
 success_distance_m: 3.0
 simulator: habitat
+# allow_sliding is left out: habitat follows VLN-CE, sliding along walls in R2R-CE's episodes and not in RxR-CE's
+# (sources.slides_along_walls; true/false or {r2r: .., rxr: ..} overrides it).
 # E-SPA with CLIP ViT-L/14 (OpenAI weights, QuickGELU) from a local checkpoint, frames at 224x224.
 espa:
   encoder:

@@ -21,8 +21,9 @@ from .metrics import episode_metrics, path_length
 from .results import RecordStore, read_records
 
 # %% auto #0
-__all__ = ['run_episode', 'GTReplayAgent', 'ForwardAgent', 'shard_episodes', 'default_shard', 'part_paths', 'evaluate',
-           'submission_entries', 'write_submission', 'step_states', 'draw_replay']
+__all__ = ['OUTCOMES', 'run_episode', 'GTReplayAgent', 'ForwardAgent', 'shard_episodes', 'default_shard', 'part_paths',
+           'evaluate', 'submission_entries', 'write_submission', 'episode_outcome', 'outcome_shares', 'step_states',
+           'draw_replay']
 
 # %% ../nbs/41_evaluate.ipynb #27a70203
 def _takes_episode(method) -> bool:
@@ -200,6 +201,26 @@ def write_submission(records: Sequence[dict], path, *, episodes: Sequence[Episod
     rows.sort(key=lambda x: x['instruction_id'])
     with atomic_write(path) as f: f.write(''.join(json.dumps(x) + '\n' for x in rows))
     return path
+
+# %% ../nbs/41_evaluate.ipynb #c5a6647e
+OUTCOMES = ('success', 'stopped_past_goal', 'stopped_away', 'no_stop_near_goal', 'stuck', 'lost', 'excluded')
+
+def episode_outcome(record: dict, stuck_collisions: int = 10) -> str:
+    "How a scored episode ended: one of `OUTCOMES` (see above)."
+    for k in ('called_stop', 'collisions'):
+        if k not in record: raise KeyError(f"episode {record.get('episode_id')!r}: its record has no {k!r} (a record of evaluate.run_episode?)")
+    if record.get('excluded'): return 'excluded'
+    if record['SR'] >= 1: return 'success'
+    near = record['OS'] >= 1
+    if record['called_stop']: return 'stopped_past_goal' if near else 'stopped_away'
+    if near: return 'no_stop_near_goal'
+    return 'stuck' if record['collisions'] > stuck_collisions else 'lost'
+
+def outcome_shares(records: Sequence[dict], stuck_collisions: int = 10) -> dict[str, float]:
+    "Each outcome's share of `records` in percent (every class of `OUTCOMES`, in its order)."
+    if not records: raise ValueError("outcome_shares: no records")
+    got = [episode_outcome(r, stuck_collisions) for r in records]
+    return {k: 100.0 * got.count(k) / len(got) for k in OUTCOMES}
 
 # %% ../nbs/41_evaluate.ipynb #913028f6
 def step_states(record: dict) -> list[str]:

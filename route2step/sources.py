@@ -10,11 +10,11 @@ from pathlib import Path
 from typing import Callable
 
 # %% auto #0
-__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'simulator',
-           'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir', 'split_files',
-           'load_profile_split', 'alignment_source', 'espa_alignments_path', 'split_alignments', 'fgr2r_file',
-           'landmark_rxr_file', 'annotation_file', 'probe_queries_path', 'probe_truth_counts', 'probe_truth',
-           'env_factory', 'profile_frame_source']
+__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'VLNCE_SLIDING',
+           'simulator', 'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir',
+           'split_files', 'load_profile_split', 'alignment_source', 'espa_alignments_path', 'split_alignments',
+           'fgr2r_file', 'landmark_rxr_file', 'annotation_file', 'probe_queries_path', 'probe_truth_counts',
+           'probe_truth', 'slides_along_walls', 'env_factory', 'profile_frame_source']
 
 # %% ../nbs/17_sources.ipynb #b4c42575
 R2R_CE_EPISODES, R2R_CE_GT = 'R2R_VLNCE_v1-3', 'R2R_VLNCE_v1-3_preprocessed'
@@ -181,15 +181,26 @@ def probe_truth(root, cfg: dict, split: str, dataset: str = 'r2r') -> dict:
     return probe_truth_counts(root, cfg, split, dataset)[0]
 
 # %% ../nbs/17_sources.ipynb #99f5d180
-def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True) -> Callable:
-    "A callable that builds the profile's `Env` at `width`×`height` (default: the profile's sensor size)."
+VLNCE_SLIDING = {'r2r': True, 'rxr': False}     # VLN-CE's ALLOW_SLIDING: vlnce_task.yaml (R2R-CE), rxr_vlnce_*_task.yaml
+
+def slides_along_walls(cfg: dict, dataset: str = 'r2r') -> bool:
+    "Whether the simulator of `dataset`'s episodes slides a blocked move along the wall (the profile's `allow_sliding`)."
+    dataset = checked_dataset(cfg, dataset)
+    v = cfg.get('allow_sliding')
+    if isinstance(v, dict):
+        if unknown := sorted(set(v) - set(DATASETS)): raise ValueError(f"{_where(cfg)}: allow_sliding names unknown datasets {unknown}; one of {', '.join(DATASETS)}")
+        v = v.get(dataset)
+    if v is None: return VLNCE_SLIDING[dataset] if simulator(cfg) == 'habitat' else False
+    if not isinstance(v, bool): raise ValueError(f"{_where(cfg)}: allow_sliding must be true or false (or a mapping of datasets to them), got {v!r}")
+    return v
+
+def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True,
+                dataset: str = 'r2r') -> Callable:
+    "A callable that builds the profile's `Env` for `dataset`'s episodes at `width`×`height` (default: the profile's sensor size)."
     from route2step.sim import make_env
     sensor = cfg.get('sensor') or {}
-    kw = {'scenes_dir': str(scenes_dir(root, cfg)), 'width': int(width or sensor.get('width', 64)), 'height': int(height or sensor.get('height', 48))}
-    if 'allow_sliding' in cfg:                     # a blocked move slides along the wall (habitat-sim's allow_sliding)
-        if not isinstance(cfg['allow_sliding'], bool):
-            raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: allow_sliding must be true or false, got {cfg['allow_sliding']!r}")
-        kw['allow_sliding'] = cfg['allow_sliding']
+    kw = {'scenes_dir': str(scenes_dir(root, cfg)), 'width': int(width or sensor.get('width', 64)), 'height': int(height or sensor.get('height', 48)),
+          'allow_sliding': slides_along_walls(cfg, dataset)}
     if simulator(cfg) == 'embedded':
         if not render: kw['render'] = False
         return partial(make_env, 'embedded', **kw)

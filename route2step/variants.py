@@ -113,11 +113,11 @@ def _world_split(P: dict, split: str):
     from route2step.sources import load_profile_split, split_alignments
     return load_profile_split(P['root'], P['cfg'], split), split_alignments(P['root'], P['cfg'], split)
 
-def _env_factory(P: dict):
-    "The profile's simulator at the models' frame size."
+def _env_factory(P: dict, dataset: str = 'r2r'):
+    "The profile's simulator of `dataset`'s episodes at the models' frame size."
     from route2step.sources import env_factory
     s = P['cfg'].get('sft') or {}
-    return env_factory(P['root'], P['cfg'], width=s.get('frame_width', 64), height=s.get('frame_height', 48))
+    return env_factory(P['root'], P['cfg'], width=s.get('frame_width', 64), height=s.get('frame_height', 48), dataset=dataset)
 
 def use_one_cpu_thread():
     "One torch CPU thread in this process (rollout and evaluation workers run side by side)."
@@ -262,7 +262,7 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'), bool(s.get('cache_features')))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
-    make_env = _env_factory(P)
+    make_env = _env_factory(P, dataset)                  # RxR-CE's episodes do not slide along walls (sources.slides_along_walls)
     out = records_path(root, cfg, name, split, dataset)
     recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)

@@ -146,6 +146,10 @@ def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
 def test_main_results_transfer_and_mia_direct(smoke_run):
     m = pd.read_csv(SMOKE / 'tables/main_results.csv')
     assert len(m) == 4 and (m.episodes == 3).all() and (m.SR_lo <= m.SR).all()      # with MAG told the true steps
+    o = pd.read_csv(SMOKE / 'tables/episode_outcomes.csv').set_index('method')          # how each row's episodes end
+    shares = ['success', 'stopped_past_goal', 'stopped_away', 'no_stop_near_goal', 'stuck', 'lost', 'excluded']
+    assert list(o.index) == list(m.method) and (o[shares].sum(axis=1).round(6) == 100).all()
+    assert (o.loc[m.method, 'success'].to_numpy().round(6) == m.SR.to_numpy().round(6)).all()   # the successes are SR
     ref = pd.read_csv(SMOKE / 'tables/main_results_paper_reference.csv').set_index('row')
     assert ref.loc['Route2Step (Ours)', 'r2r_SR'] == 55.3                 # the paper's number, as data
     t = pd.read_csv(SMOKE / 'tables/cross_policy_transfer.csv')
