@@ -402,6 +402,7 @@ class TrainConfig:
     ddp_backend: str | None = None
     dataloader_workers: int = 0
     group_by_length: bool = True
+    freeze_tower: bool = True          # False: the vision tower trains too (a diagnostic; the paper freezes its ViT)
 
 def freeze_vision(model) -> dict:
     "Freeze the vision tower except its merger; returns parameter counts (trainable, frozen)."
@@ -461,7 +462,13 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
     import contextlib
     out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
     base = model
-    counts = freeze_vision(model)
+    if not isinstance(config.freeze_tower, bool): raise ValueError(f"freeze_tower must be True or False, got {config.freeze_tower!r}")
+    if features is not None and not config.freeze_tower:
+        raise ValueError("train_sft: cached tower features need a frozen tower (freeze_tower=False trains the tower from pixels)")
+    if config.freeze_tower: counts = freeze_vision(model)
+    else:
+        for p in model.parameters(): p.requires_grad_(True)
+        counts = {'trainable': sum(p.numel() for p in model.parameters()), 'frozen': 0}
     if config.lora: model = apply_lora(model, config.lora_rank)
     gpu = torch.cuda.is_available()
     args = transformers.TrainingArguments(
@@ -582,6 +589,9 @@ def stage_settings(cfg: dict, module: str) -> dict:
         v = mod.get(opt, s.get(opt))
         if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
             raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
+    if train.get('freeze_tower') is False and s.get('cache_features'):
+        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{module}.freeze_tower false trains the vision tower, "
+                         f"so its features cannot be cached: set sft.cache_features false")
     stop_within = mod.get('stop_within', s.get('stop_within', 0.0))
     if isinstance(stop_within, bool) or not isinstance(stop_within, (int, float)) or stop_within < 0:
         raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.stop_within must be a distance in metres (>= 0), got {stop_within!r}")
