@@ -26,7 +26,8 @@ sensor:
 # tasks); a slide still counts as a collision. Measured on the 100 val_unseen episodes, MAG told the true steps: without
 # sliding most episodes end at the step limit pressed against a door jamb or a piece of furniture (64 of 100 with more
 # than 10 collisions); with sliding, the expert-path MAG of sft.seed 0 goes from SR 8% to 17%, of seed 1 from 10% to 17%.
-allow_sliding: true
+# False until results/ are regenerated with it (a fresh `make reproduce` of this profile takes over two hours; issue 16).
+allow_sliding: false
 # E-SPA: the paper's settings (ESPAConfig defaults) and the embedded profile's frame-text encoder, a small CLIP
 # trained on the world's train split (route2step encoder train): captions, plus E-SPA's own semantic cost of each
 # frame's true step among its route's sub-instructions at the paper's tau (route_weight), label-smoothed so that it
@@ -69,11 +70,12 @@ vision:
 # random heading until a move is blocked (at most 40 moves), answered with the expert's chunk from the expert's pose.
 # Measured on the 100 val_unseen episodes, MAG told the true steps (sft.seed 0): expert path SR 8% -> 11% without
 # sliding, 17% -> 19% with it; after the on-policy round 6% -> 14% without sliding, 19% with it (20% rolled out sliding).
+# Off (no wall_contact key) until results/ are regenerated with it, with allow_sliding.
 # Then one on-policy round (route2step.on_policy) for MAG and the unified baseline alike: rolled out on every 4th train
 # episode (MAG told the true steps), every visited state labelled with the expert's chunk, 1,500 more steps on D_E and
 # those states. Measured on the 100 val_unseen episodes, MAG told the true steps: SR 9% -> 17%, collisions 50.6 -> 21.4
 # per episode (retrained in a later session, without sliding: SR 8% -> 6%, collisions 57.8 -> 30.4; one seed's draw moves
-SR by several points). Measured and left off: a second round (SR 10%, collisions 18.8), and the expert taking half the decisions
+# SR by several points). Measured and left off: a second round (SR 10%, collisions 18.8), and the expert taking half the decisions
 # of the rollouts (expert_share 0.5: SR 13%, collisions 50.6, the wall states are no longer visited).
 sft:
   stages: [mia, mag, unified]
@@ -88,7 +90,6 @@ sft:
   cache_features: true
   near_goal: {per_route: 4}
   off_path: {per_route: 20}
-  wall_contact: {per_route: 10, max_walk: 40}
   on_policy: {rounds: 1, episode_stride: 4, max_steps: 1500, learning_rate: 0.0005, expert_share: 0.0}
   mia: {max_steps: 3000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   mag: {max_steps: 4000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
