@@ -66,13 +66,13 @@ vision:
 # SR 9% on the 100 val_unseen episodes, where it had 0. MIA gets 3,000 steps: measured on 30 val_unseen episodes (346
 # frames), 450 steps copy a sub-instruction exactly in 7.8% of replies (strict on-path accuracy 37.6%), 3,000 steps in
 # 60.1% (58.7%). The unified baseline gets as many samples as MIA and MAG together (the same budget).
-# Measured and left as they are (MAG with wall contacts, told the true steps, sliding, 100 val_unseen episodes; SR 19% at
-# 4,000 steps): 8,000 steps 16% (its train loss still falling, 0.25 at the end), 8 of the latest 40 frames 18%, the tower trained 9%.
 # Wall-contact states (wall_contact): 10 per episode for MAG and the action task, walked from a random expert frame on a
 # random heading until a move is blocked (at most 40 moves), answered with the expert's chunk from the expert's pose.
 # Measured on the 100 val_unseen episodes, MAG told the true steps (sft.seed 0): expert path SR 8% -> 11% without
 # sliding, 17% -> 19% with it; after the on-policy round 6% -> 14% without sliding, 19% with it (20% rolled out sliding).
 # Off (no wall_contact key) until results/ are regenerated with it, with allow_sliding.
+# With wall contacts, sliding and MAG told the true steps (SR 19% at 4,000 steps), measured and left as they are: 8,000
+# steps 16% (its train loss still falling, 0.25 at the end), 8 of the latest 40 frames 18%, the tower trained 9%.
 # Then one on-policy round (route2step.on_policy) for MAG and the unified baseline alike: rolled out on every 4th train
 # episode (MAG told the true steps), every visited state labelled with the expert's chunk, 1,500 more steps on D_E and
 # those states. Measured on the 100 val_unseen episodes, MAG told the true steps: SR 9% -> 17%, collisions 50.6 -> 21.4

@@ -207,7 +207,8 @@ OUTCOMES = ('success', 'stopped_past_goal', 'stopped_away', 'no_stop_near_goal',
 
 def episode_outcome(record: dict, stuck_collisions: int = 10) -> str:
     "How a scored episode ended: one of `OUTCOMES` (see above)."
-    for k in ('called_stop', 'collisions'):
+    need = ('called_stop', 'collisions') + (() if record.get('excluded') else ('SR', 'OS'))
+    for k in need:
         if k not in record: raise KeyError(f"episode {record.get('episode_id')!r}: its record has no {k!r} (a record of evaluate.run_episode?)")
     if record.get('excluded'): return 'excluded'
     if record['SR'] >= 1: return 'success'

@@ -589,6 +589,8 @@ def stage_settings(cfg: dict, module: str) -> dict:
         v = mod.get(opt, s.get(opt))
         if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
             raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
+    if 'freeze_tower' in train and not isinstance(train['freeze_tower'], bool):
+        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{module}.freeze_tower must be true or false, got {train['freeze_tower']!r}")
     if train.get('freeze_tower') is False and s.get('cache_features'):
         raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{module}.freeze_tower false trains the vision tower, "
                          f"so its features cannot be cached: set sft.cache_features false")
