@@ -20,8 +20,8 @@ from .core import TURN_ANGLE_DEG
 from .metrics import path_length
 
 # %% auto #0
-__all__ = ['GT_TURN_DEG', 'STAT_COLUMNS', 'FoundSplit', 'FoundAnnotation', 'discover', 'gt_turn_deg_of', 'split_statistics',
-           'statistics_table', 'plot_distributions']
+__all__ = ['GT_TURN_DEG', 'STAT_COLUMNS', 'FoundSplit', 'FoundAnnotation', 'split_from_name', 'discover', 'gt_turn_deg_of',
+           'split_statistics', 'statistics_table', 'plot_distributions']
 
 # %% ../nbs/06_catalog.ipynb #e32c7a71
 @dataclass
@@ -35,7 +35,7 @@ class FoundSplit:
     @property
     def base_split(self) -> str:
         "The split the file belongs to (`val_unseen_guide` → `val_unseen`), the key annotations join on."
-        return _split_from_name(self.split) or self.split
+        return split_from_name(self.split) or self.split
 
 @dataclass
 class FoundAnnotation:
@@ -45,7 +45,8 @@ class FoundAnnotation:
 
 _SPLIT_NAMES = ('train', 'val_seen', 'val_unseen', 'test', 'envdrop')
 
-def _split_from_name(name: str) -> str | None:
+def split_from_name(name: str) -> str | None:
+    "The split a file or folder name names (`val_unseen` in `FGR2R_val_unseen.json`), the longest match first; None when none."
     n = name.lower()
     for s in sorted(_SPLIT_NAMES, key=len, reverse=True):
         if s in n: return s
@@ -71,7 +72,7 @@ def discover(roots: Iterable[str | os.PathLike]) -> tuple[list[FoundSplit], list
         for p in sorted(list(root.rglob('*andmark*.json')) + list(root.rglob('*andmark*.jsonl'))):
             if p.resolve() in seen or 'landmark' not in p.name.lower(): continue
             seen.add(p.resolve())
-            s = _split_from_name(p.name)
+            s = split_from_name(p.name)
             if s: anns.append(FoundAnnotation('landmark_rxr', s, p))
     return splits, anns
 

@@ -16,16 +16,17 @@ from typing import Sequence
 import pandas as pd
 
 from . import __version__
+from .layout import run_layout
 
 # %% auto #0
-__all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'world_settings',
-           'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb', 'cmd_vision',
-           'cmd_train', 'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'cmd_video', 'cmd_report', 'paper_notebooks',
-           'profile_parameter', 'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes', 'recorded_seconds',
-           'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs', 'TreeMemory',
-           'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp', 'stamp_holds',
-           'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid', 'grid_points',
-           'point_id', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
+__all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'cmd_profile_show',
+           'cmd_profile_check', 'cmd_world', 'cmd_encoder_train', 'load_profile_encoder', 'cmd_espa', 'cmd_perturb',
+           'cmd_vision', 'cmd_train', 'cmd_rollouts', 'cmd_variants', 'cmd_evaluate', 'cmd_video', 'cmd_report',
+           'paper_notebooks', 'profile_parameter', 'notebook_parameters', 'check_notebook_settings', 'reproduce_lanes',
+           'recorded_seconds', 'longest_first', 'log_file', 'run_side_by_side', 'lane_env', 'notebook_outputs',
+           'TreeMemory', 'real_data_preflight', 'cmd_reproduce', 'file_states', 'notebook_key', 'write_stamp',
+           'stamp_holds', 'record_reproduce', 'cmd_transfer', 'cmd_serve', 'cmd_robot', 'cmd_trials', 'parse_grid',
+           'grid_points', 'point_id', 'sweep_rows', 'cmd_sweep', 'build_parser', 'main']
 
 # %% ../nbs/90_cli.ipynb #a20b8fa8
 def cmd_stats(args) -> int:
@@ -106,15 +107,34 @@ def cmd_data_check(args) -> int:
     if args.strict and missing: print(f"\n{len(missing)} missing file(s) (--strict)", file=sys.stderr); return 1
     return 0
 
+# %% ../nbs/90_cli.ipynb #102ddab8
+def cmd_profile_show(args) -> int:
+    import yaml
+    from route2step.profile import resolved_profile
+    from route2step.results import find_repo_root
+    from route2step.profile import load_profile
+    cfg = load_profile(args.profile, find_repo_root())
+    print(f"# {cfg['_path']}, with every default filled in (route2step profile show)")
+    print(yaml.safe_dump(resolved_profile(cfg), sort_keys=False, width=120, allow_unicode=True), end='')
+    return 0
+
+def cmd_profile_check(args) -> int:
+    from route2step.results import available_profiles, find_repo_root
+    from route2step.profile import load_profile
+    root = find_repo_root()
+    failed = 0
+    for name in args.profiles or available_profiles(root):
+        try: cfg = load_profile(name, root)
+        except (ValueError, FileNotFoundError, KeyError) as e: failed += 1; print(e)
+        else: print(f"{cfg['_path']}: ok")
+    return 1 if failed else 0
+
 # %% ../nbs/90_cli.ipynb #10f03094
-def world_settings(cfg: dict) -> dict | None:
-    "The profile's `world` section ({preset, seed, out}), or None when the profile has no embedded world."
-    w = cfg.get('world')
-    if not w: return None
-    return {'preset': w.get('preset', cfg['profile']), 'seed': int(w.get('seed', 0)), 'out': w.get('out', f"runs/{cfg['profile']}/world")}
+from .layout import world_settings        # the profile's world section with its defaults
 
 def cmd_world(args) -> int:
-    from route2step.results import find_repo_root, load_profile
+    from route2step.results import find_repo_root
+    from route2step.profile import load_profile
     from route2step.worlds import build_world
     root = find_repo_root() or Path.cwd()
     ws = {'preset': 'embedded', 'seed': 0, 'out': 'runs/embedded/world'}
@@ -136,7 +156,8 @@ def cmd_world(args) -> int:
 
 # %% ../nbs/90_cli.ipynb #89203791
 def _repo_and_profile(args):
-    from route2step.results import find_repo_root, load_profile
+    from route2step.results import find_repo_root
+    from route2step.profile import load_profile
     root = find_repo_root() or Path.cwd()
     return root, load_profile(args.profile, root)
 
@@ -190,7 +211,7 @@ def cmd_espa(args) -> int:
     if enc is not None:
         e = cfg['espa']['encoder']
         env = env_factory(root, cfg, width=e.get('frame_width', 64), height=e.get('frame_height', 48))()
-    out = Path(args.out) if args.out else root / cfg['run_dir'] / 'espa' / f"{args.split}_{args.steps}.jsonl"
+    out = Path(args.out) if args.out else run_layout(root, cfg).espa / f"{args.split}_{args.steps}.jsonl"
     counts = espa_split(sp.episodes, sp.trajectories, out, steps=steps, encoder=enc, env=env, config=profile_espa_config(cfg),
                         progress=not args.quiet, limit=args.limit)
     print(f"{out}: {counts['aligned']} aligned, {counts['skipped']} already done, failed: {counts['failed'] or 'none'}")
@@ -305,7 +326,7 @@ def cmd_evaluate(args) -> int:
         recs = evaluate_true_progress(root, cfg, 'mag', workers=args.workers, progress=not args.quiet)
         a = aggregate(recs)
         print(f"mag + true steps: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
-        _evaluate_videos(root, cfg, root / cfg['run_dir'] / 'eval' / 'true_progress_mag.jsonl', getattr(args, 'video', None), args.quiet)
+        _evaluate_videos(root, cfg, run_layout(root, cfg).eval / 'true_progress_mag.jsonl', getattr(args, 'video', None), args.quiet)
     return 0
 
 # %% ../nbs/90_cli.ipynb #a32c4abd
@@ -329,7 +350,7 @@ def cmd_report(args) -> int:
     root, cfg = _repo_and_profile(args)
     out = profile_report(root, cfg, progress=not args.quiet)
     print(f"report: {_shown(out['report'], root)} ({', '.join(out['methods'])}; {len(out['videos'])} episode video(s) in "
-          f"{_shown(root / cfg['run_dir'] / 'videos', root)}/)", flush=True)
+          f"{_shown(run_layout(root, cfg).videos, root)}/)", flush=True)
     return 0
 
 # %% ../nbs/90_cli.ipynb #6f698094
@@ -522,7 +543,8 @@ def real_data_preflight(root: Path, cfg: dict) -> list[str]:
 
 def cmd_reproduce(args) -> int:
     from types import SimpleNamespace
-    from route2step.results import find_repo_root, load_profile
+    from route2step.results import find_repo_root
+    from route2step.profile import load_profile
     root = find_repo_root()
     if root is None: raise ValueError("reproduce must run inside the route2step repository (no settings.ini + nbs/ found)")
     cfg = load_profile(args.profile, root)
@@ -530,12 +552,11 @@ def cmd_reproduce(args) -> int:
     try: import papermill  # noqa: F401  (the notebooks run under `python -m papermill`)
     except ImportError: raise SystemExit("route2step reproduce needs papermill: pip install 'route2step[dev]'") from None
     lanes = reproduce_lanes(cfg, getattr(args, 'lanes', None))
-    out_dir = root / 'runs' / cfg['profile'] / 'notebooks'
-    out_dir.mkdir(parents=True, exist_ok=True)
-    log_dir = root / cfg['run_dir'] / 'logs'
+    out_dir = run_layout(root, cfg).notebooks           # made when the notebooks start: a refused run leaves nothing
+    log_dir = run_layout(root, cfg).logs
     nbs = paper_notebooks(root, args.notebook)
     timings, past = {}, recorded_seconds(root, cfg)
-    run_dir = root / cfg['run_dir']                         # a run that starts without it recomputes every stage
+    run_dir = run_layout(root, cfg).run                     # a run that starts without it recomputes every stage
     fresh = not run_dir.is_dir() or not any(p for p in run_dir.iterdir() if p.name not in ('notebooks', 'logs'))
     profile_arg = cfg['_path']
     cli = [sys.executable, '-m', 'route2step.cli']
@@ -634,8 +655,9 @@ def cmd_reproduce(args) -> int:
     if stages and has_world and cfg.get('deploy'):
         rc = timed('trials', cmd_trials, SimpleNamespace(profile=args.profile, quiet=True))
         if rc: return rc
+    out_dir.mkdir(parents=True, exist_ok=True)
     print(f"profile {cfg['profile']}: {len(nbs)} notebook(s) -> results in {cfg['results_dir']}/, executed notebooks in "
-          f"{out_dir.relative_to(root)}/" + (f", {lanes} side by side" if lanes > 1 else ''), flush=True)
+          f"{_shown(out_dir, root)}/" + (f", {lanes} side by side" if lanes > 1 else ''), flush=True)
     t_all, results_dir, n_cached = time.time(), root / cfg['results_dir'], 0
     jobs, keys, index = {}, {}, {nb.stem: i for i, nb in enumerate(nbs, 1)}
     for i, nb in enumerate(nbs, 1):
@@ -643,9 +665,9 @@ def cmd_reproduce(args) -> int:
         if missing:
             print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (profile {cfg['profile']} has no {', '.join(missing)} section)", flush=True)
             continue
-        absent = [f for f in NOTEBOOK_NEEDS_FILES.get(nb.stem, []) if not (root / cfg['run_dir'] / f).exists()]
+        absent = [f for f in NOTEBOOK_NEEDS_FILES.get(nb.stem, []) if not (run_layout(root, cfg).run / f).exists()]
         if absent:
-            print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (no {', '.join(_shown(root / cfg['run_dir'] / f, root) for f in absent)}; "
+            print(f"[{i}/{len(nbs)}] {nb.relative_to(root)}: skipped (no {', '.join(_shown(run_layout(root, cfg).run / f, root) for f in absent)}; "
                   "its stage has not run)", flush=True)
             continue
         extra = dict((cfg.get('notebooks') or {}).get(nb.stem) or {})          # a profile may size a notebook's own parameters
@@ -709,7 +731,7 @@ def notebook_key(root: Path, cfg: dict, nb: Path, params: dict) -> str:
     add_file(nb); add(params); add(package_versions())
     if cfg.get('_path'): add_file(Path(cfg['_path']))
     for p in sorted((root / 'route2step').glob('*.py')) + sorted((root / 'nbs' / 'paper' / 'reported').glob('*')): add_file(p)
-    run = root / cfg['run_dir']
+    run = run_layout(root, cfg).run
     skip = list(_NOT_INPUTS)
     res = (root / cfg['results_dir']).resolve()
     if res.is_relative_to(run.resolve()): skip.append(res.relative_to(run.resolve()).parts[0])
@@ -776,9 +798,9 @@ def cmd_serve(args) -> int:
     tokens, source = (None, 'none') if args.no_auth else server_tokens(args.token_file)
     root, cfg = _repo_and_profile(args)
     s = cfg.get('sft') or {}
-    models = _abs(root, args.models) if args.models else root / cfg['run_dir'] / 'models'
+    models = _abs(root, args.models) if args.models else run_layout(root, cfg).models
     make, info = load_agent_factory(models, args.method, s.get('template', 'compact'))
-    log_dir = _abs(root, args.log_dir) if args.log_dir else root / cfg['run_dir'] / 'deploy' / 'served' / args.method
+    log_dir = _abs(root, args.log_dir) if args.log_dir else run_layout(root, cfg).deploy / 'served' / args.method
     limits = {name: getattr(args, name) for name in CONFIG_HELP}          # every limit is an option (see the parser)
     conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir), **limits)
     scheme = 'https' if args.ssl_certfile else 'http'
@@ -822,15 +844,16 @@ def cmd_robot(args) -> int:
         closers = [lambda: drv is not None and drv.close()]
     else:
         from route2step.embedded import EmbeddedEnv
-        from route2step.variants import _paths, _world_split
+        from route2step.layout import run_layout
+        from route2step.sources import split_and_alignments
         root, cfg = _repo_and_profile(args)
-        P, sensor = _paths(root, cfg), cfg.get('sensor') or {}
-        sp, steps = _world_split(P, args.split)
+        P, sensor = run_layout(root, cfg), cfg.get('sensor') or {}
+        sp, steps = split_and_alignments(root, cfg, args.split)
         by = {e.episode_id: e for e in sp.episodes}
         eid = args.episode or sp.episodes[0].episode_id
         if eid not in by: raise ValueError(f"episode {eid!r} is not in {args.split} of profile {cfg['profile']} ({len(by)} episodes)")
         e = by[eid]
-        env = EmbeddedEnv(str(P['world'] / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
+        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
         def trials():                                        # each driver is built right before its trial (it resets the env)
             for k in range(args.trials):
                 yield e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
@@ -921,7 +944,7 @@ def cmd_sweep(args) -> int:
     missing = [k for k in list(grid) + ['sweep_out'] if k not in have]
     if missing: raise ValueError(f"{nb}: its parameters cell has no {', '.join(missing)} (it has {', '.join(have)})")
     points = grid_points(grid)
-    work = root / cfg['run_dir'] / 'sweeps' / nb.stem; work.mkdir(parents=True, exist_ok=True)
+    work = run_layout(root, cfg).sweeps / nb.stem; work.mkdir(parents=True, exist_ok=True)
     outs = []
     try:
         from tqdm.auto import tqdm
@@ -986,6 +1009,19 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument('--ci', action='store_true', help='add bootstrap 95%% confidence intervals')
     m.add_argument('--json', action='store_true', help='print JSON records instead of a text table')
     m.set_defaults(func=cmd_metrics)
+
+    pf = sub.add_parser('profile', help='run profiles: print one with every default filled in, or check them against the schema')
+    pfsub = pf.add_subparsers(dest='profile_command', metavar='ACTION')
+    ps = pfsub.add_parser('show', help='print a profile with every default filled in (YAML)',
+                          description="Print a run profile as every stage resolves it: the file's values and the defaults of what "
+                                      "it leaves out (the schema is nbs/08_profile.ipynb).")
+    ps.add_argument('profile', nargs='?', default='embedded', help='profile name (configs/<name>.yaml) or path to a YAML file (default: embedded)')
+    ps.set_defaults(func=cmd_profile_show)
+    pc = pfsub.add_parser('check', help="check profiles against the schema (all of configs/ by default); exit 1 if one fails",
+                          description="Check each profile against the schema of nbs/08_profile.ipynb and print its problems, each "
+                                      "naming the file and the field's dotted path.")
+    pc.add_argument('profiles', nargs='*', help='profile names or paths (default: every profile in configs/)')
+    pc.set_defaults(func=cmd_profile_check)
 
     d = sub.add_parser('data', help='external data: check local copies against data_manifests/')
     dsub = d.add_subparsers(dest='data_command', metavar='ACTION')

@@ -302,21 +302,22 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
     from pathlib import Path
     from tqdm.auto import tqdm
     from route2step.embedded import EmbeddedEnv
-    from route2step.variants import _paths, _world_split
+    from route2step.layout import run_layout
+    from route2step.sources import split_and_alignments
     from route2step.deploy import BackgroundServer, ServerConfig, load_agent_factory, read_trials
-    P, D = _paths(Path(root), cfg), deploy_settings(cfg)
+    P, D = run_layout(root, cfg), deploy_settings(cfg)
     s, sensor = cfg.get('sft') or {}, cfg.get('sensor') or {}
-    sp, steps = _world_split(P, D['split'])
+    sp, steps = split_and_alignments(root, cfg, D['split'])
     plan, dirs = trial_plan(sp.episodes, D), {}
     for method in dict.fromkeys(m for m, *_ in plan):
-        log_dir = dirs[method] = P['run'] / 'deploy' / method
+        log_dir = dirs[method] = P.deploy / method
         done = {(e['task_id'], (e.get('metadata') or {}).get('trial')) for e in read_trials(log_dir) if e['outcome'] in ('success', 'failure')}
         todo = [(t, e, k) for m, t, e, k in plan if m == method and (t, k) not in done]
         if not todo: continue
-        make, info = load_agent_factory(P['models'], method, s.get('template', 'compact'))
+        make, info = load_agent_factory(P.models, method, s.get('template', 'compact'))
         conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir),
                             max_steps=D['max_steps'], session_ttl_s=D['session_ttl_s'])
-        env = EmbeddedEnv(str(P['world'] / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96),
+        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96),
                           hfov_deg=sensor.get('hfov_deg', 79))
         with BackgroundServer(make, conf, method=method, info=info) as srv, srv.client(timeout=120) as http:
             for t, e, k in tqdm(todo, desc=f'trials {method}', disable=not progress, unit='trial'):

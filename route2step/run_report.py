@@ -324,7 +324,8 @@ def profile_report(root, cfg: dict, *, progress: bool = False) -> dict:
     from route2step.variants import pick_episodes
     from route2step.video import profile_videos
     S = report_settings(cfg)
-    run = Path(root) / cfg['run_dir']
+    from route2step.layout import run_layout
+    run = run_layout(root, cfg).run
     folder = records_folder(run)
     have = [m for m in S['methods'] if (folder / f'{m}.jsonl').exists()]
     if S['explicit'] and len(have) < len(S['methods']):

@@ -74,7 +74,8 @@ def expert_path_config(cfg: dict, module: str):
 
 def trained_world_size(root, cfg: dict, module: str) -> int | None:
     "The world size recorded by the profile's trained `module` checkpoint (history.json), or None when it is not trained."
-    h = Path(root) / cfg['run_dir'] / 'models' / module / 'history.json'
+    from route2step.layout import run_layout
+    h = run_layout(root, cfg).models / module / 'history.json'
     return int(json.loads(h.read_text())['world_size']) if h.exists() and 'world_size' in json.loads(h.read_text()) else None
 
 def training_configuration(root, cfg: dict, module: str) -> dict[str, str]:

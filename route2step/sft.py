@@ -23,6 +23,7 @@ from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemp
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from .navgrid import require
 from .vision import tower_path
+from .layout import run_layout
 
 # %% auto #0
 __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
@@ -597,7 +598,8 @@ def stage_settings(cfg: dict, module: str) -> dict:
     stop_within = mod.get('stop_within', s.get('stop_within', 0.0))
     if isinstance(stop_within, bool) or not isinstance(stop_within, (int, float)) or stop_within < 0:
         raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.stop_within must be a distance in metres (>= 0), got {stop_within!r}")
-    return {'module': module, 'template': s.get('template', 'compact'), 'alignment': s.get('alignment', 'ground-truth'),
+    from route2step.sources import alignment_source        # left out: ground-truth with an embedded world, else E-SPA's
+    return {'module': module, 'template': s.get('template', 'compact'), 'alignment': alignment_source(cfg),
             'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
             'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
             'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
@@ -611,7 +613,7 @@ def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, ima
     "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
     from route2step.vision import FeatureStore
     from route2step.models import vision_tower
-    return FeatureStore(Path(root) / cfg['run_dir'] / 'features', vision_tower(model), frame_source, image_size)
+    return FeatureStore(run_layout(root, cfg).features, vision_tower(model), frame_source, image_size)
 
 RXR_ID_PREFIX = 'rxr-'      # RxR's episode ids in the training samples (R2R-CE's and RxR-CE's ids are both small integers)
 
@@ -635,7 +637,7 @@ def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
     from route2step.results import sha256_file
     w = cfg.get('world')
     if tower:
-        v = Path(root) / cfg['run_dir'] / 'vision' / 'vision.json'
+        v = run_layout(root, cfg).vision / 'vision.json'
         if not v.exists() or not tower_path(root, cfg).exists():
             raise FileNotFoundError(f"{tower_path(root, cfg)}: the profile trains from a pretrained vision tower (sft.tower: true) "
                                     "and there is none; run `route2step vision --profile ...` first")
@@ -697,7 +699,7 @@ def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | 
     op = on_policy_settings(cfg, module)
     distributed = int(os.environ.get('WORLD_SIZE', '1')) > 1     # on-policy rounds run in one process: not under torchrun
     from route2step.sources import profile_frame_source
-    out = Path(out_dir) if out_dir else root / cfg['run_dir'] / 'models' / module
+    out = Path(out_dir) if out_dir else run_layout(root, cfg).models / module
     done = out / 'history.json'
     key = json.loads(json.dumps({**st, 'template_spec': asdict(TEMPLATES[st['template']])}))   # a changed template retrains
     data_key = _data_key(root, cfg, st['alignment'], st['tower'])

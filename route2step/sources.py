@@ -14,7 +14,8 @@ __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS
            'simulator', 'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir',
            'split_files', 'load_profile_split', 'alignment_source', 'espa_alignments_path', 'split_alignments',
            'fgr2r_file', 'landmark_rxr_file', 'annotation_file', 'probe_queries_path', 'probe_truth_counts',
-           'probe_truth', 'slides_along_walls', 'env_factory', 'profile_frame_source']
+           'probe_truth', 'slides_along_walls', 'env_factory', 'model_env_factory', 'split_and_alignments',
+           'profile_frame_source']
 
 # %% ../nbs/17_sources.ipynb #b4c42575
 R2R_CE_EPISODES, R2R_CE_GT = 'R2R_VLNCE_v1-3', 'R2R_VLNCE_v1-3_preprocessed'
@@ -102,7 +103,8 @@ def alignment_source(cfg: dict, source: str | None = None) -> str:
     return s
 
 def espa_alignments_path(root, cfg: dict, split: str) -> Path:
-    return _abs(root, cfg['run_dir']) / 'espa' / f'{split}_normalized.jsonl'
+    from route2step.layout import run_layout
+    return run_layout(root, cfg).espa / f'{split}_normalized.jsonl'
 
 def split_alignments(root, cfg: dict, split: str, source: str | None = None, dataset: str = 'r2r') -> dict:
     "Episode id → `Alignment` of `split`, from the world's true steps or from E-SPA (see above); RxR: Landmark-RxR mapped."
@@ -134,7 +136,7 @@ def fgr2r_file(root, cfg: dict, split: str) -> Path:
 
 def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
     "The Landmark-RxR sub-path annotations of `split`: the world's, or the file under a dataset root's `Landmark-RxR/`."
-    from route2step.catalog import _split_from_name
+    from route2step.catalog import split_from_name
     if cfg.get('world'):
         p = _abs(root, cfg['world']['out']) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
         if not p.exists(): raise FileNotFoundError(f"{p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
@@ -144,7 +146,7 @@ def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
         for sub in LANDMARK_RXR_DIRS:
             d = _abs(root, r) / sub
             looked.append(f"{d}/*landmark*{split}*.json[l]")
-            hits = sorted(p for p in d.glob('*') if d.is_dir() and 'landmark' in p.name.lower() and _split_from_name(p.name) == split
+            hits = sorted(p for p in d.glob('*') if d.is_dir() and 'landmark' in p.name.lower() and split_from_name(p.name) == split
                           and (p.name.endswith('.json') or p.name.endswith('.jsonl') or p.name.endswith('.jsonl.gz')))
             if hits: return hits[0]
     raise FileNotFoundError(f"{_where(cfg)}: no Landmark-RxR annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
@@ -156,7 +158,8 @@ def annotation_file(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
 
 def probe_queries_path(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
     "Where `route2step perturb` writes the off-path queries of `split` of `dataset` (see above)."
-    return _abs(root, cfg['run_dir']) / 'probe' / (f'{split}_offpath.jsonl' if checked_dataset(cfg, dataset) == 'r2r' else f'{dataset}_{split}_offpath.jsonl')
+    from route2step.layout import run_layout
+    return run_layout(root, cfg).probe / (f'{split}_offpath.jsonl' if checked_dataset(cfg, dataset) == 'r2r' else f'{dataset}_{split}_offpath.jsonl')
 
 def probe_truth_counts(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[dict, dict]:
     "Episode id → `Alignment` the probe scores against (see above), and the counts of the join and the mapping."
@@ -207,6 +210,15 @@ def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None
     if 'hfov_deg' in sensor: kw['hfov_deg'] = float(sensor['hfov_deg'])
     if 'max_episode_steps' in cfg: kw['max_steps'] = int(cfg['max_episode_steps'])
     return partial(make_env, 'habitat', **kw)
+
+def model_env_factory(root, cfg: dict, dataset: str = 'r2r') -> Callable:
+    "The profile's simulator of `dataset`'s episodes at the models' frame size (`sft.frame_width` × `sft.frame_height`): rollouts, evaluation."
+    s = cfg.get('sft') or {}
+    return env_factory(root, cfg, width=s.get('frame_width', 64), height=s.get('frame_height', 48), dataset=dataset)
+
+def split_and_alignments(root, cfg: dict, split: str):
+    "The profile's `split` (a `Split`) and its alignments (episode id → `Alignment`: the world's true steps, or E-SPA's)."
+    return load_profile_split(root, cfg, split), split_alignments(root, cfg, split)
 
 def profile_frame_source(root, cfg: dict, width: int, height: int):
     "The `sft.FrameSource` that renders the profile's frames at `width`×`height`."

@@ -13,6 +13,10 @@ from functools import partial
 from pathlib import Path
 from typing import Sequence
 
+from . import sources
+from .layout import run_layout
+from .sources import split_and_alignments
+
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
            'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread',
@@ -95,29 +99,11 @@ def variant_settings(cfg: dict) -> dict:
             'eval_split': v.get('eval_split', 'val_unseen'), 'max_steps': v.get('max_steps', 500), 'workers': v.get('workers', 1),
             'names': names}
 
-def _paths(root: Path, cfg: dict) -> dict:
-    "Where a profile's stages read and write (its world, when it has one, under 'world')."
-    run = Path(root) / cfg['run_dir']
-    P = {'root': Path(root), 'cfg': cfg, 'run': run, 'rollouts': run / 'rollouts', 'models': run / 'models', 'eval': run / 'eval'}
-    if cfg.get('world'): P['world'] = Path(root) / cfg['world']['out']
-    return P
-
 def pick_episodes(episodes: Sequence, n: int | None) -> list:
     "`n` episodes spread evenly over the list (all when n is None or larger)."
     eps = list(episodes)
     if n is None or n >= len(eps): return eps
     return [eps[(i * len(eps)) // n] for i in range(n)]
-
-def _world_split(P: dict, split: str):
-    "The split and its alignments for the profile of `P` (see `sources`: the world's true steps, or E-SPA's)."
-    from route2step.sources import load_profile_split, split_alignments
-    return load_profile_split(P['root'], P['cfg'], split), split_alignments(P['root'], P['cfg'], split)
-
-def _env_factory(P: dict, dataset: str = 'r2r'):
-    "The profile's simulator of `dataset`'s episodes at the models' frame size."
-    from route2step.sources import env_factory
-    s = P['cfg'].get('sft') or {}
-    return env_factory(P['root'], P['cfg'], width=s.get('frame_width', 64), height=s.get('frame_height', 48), dataset=dataset)
 
 def use_one_cpu_thread():
     "One torch CPU thread in this process (rollout and evaluation workers run side by side)."
@@ -160,10 +146,10 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     "Rollout collection on the train split with the expert-path MAG, then D_S / D_A / DAgger and the account."
     from route2step.evaluate import evaluate
     from route2step.rollouts import RolloutConfig, collect_episode, supervision_samples, supervision_account, write_supervision
-    P, V = _paths(root, cfg), variant_settings(cfg)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
     s = cfg.get('sft') or {}
-    done = P['rollouts'] / 'supervision_account.json'
-    mag = P['models'] / 'mag' / 'final'
+    done = P.rollouts / 'supervision_account.json'
+    mag = P.models / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
     from route2step.results import sha256_file
     # what made the data: the settings, the MAG weights themselves (not where the repository happens to live) and the
@@ -171,21 +157,21 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16],
            'format': 2}
     if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
-    sp, al = _world_split(P, 'train')
+    sp, al = split_and_alignments(root, cfg, 'train')
     eps = pick_episodes([e for e in sp.episodes if e.episode_id in al], V['rollout_episodes'])
-    make_env = _env_factory(P)
+    make_env = sources.model_env_factory(root, cfg)
     rc = RolloutConfig(**V['rollouts'])
     run = partial(collect_episode, trajectories={e.episode_id: sp.trajectories[e.episode_id] for e in eps},
                   alignments={e.episode_id: al[e.episode_id] for e in eps}, config=rc)
-    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.get('template', 'compact'), bool(s.get('cache_features'))), eps, P['rollouts'] / 'train.jsonl',
+    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.get('template', 'compact'), bool(s.get('cache_features'))), eps, P.rollouts / 'train.jsonl',
                     shard=(0, 1), workers=workers or V['workers'], run=run, progress=progress, desc='rollouts')
-    if len(recs) < len(eps): raise RuntimeError(f"{P['rollouts'] / 'train.jsonl'}: {len(eps) - len(recs)} episode(s) missing; rerun to complete them")
+    if len(recs) < len(eps): raise RuntimeError(f"{P.rollouts / 'train.jsonl'}: {len(eps) - len(recs)} episode(s) missing; rerun to complete them")
     from route2step.interface import TEMPLATES
     env = make_env()
     S = supervision_samples(recs, {e.episode_id: e for e in eps}, sp.trajectories, al, env, template=TEMPLATES[s.get('template', 'compact')])
     env.close()
     acc = supervision_account(recs, S) | {'key': key}
-    write_supervision(S, acc, P['rollouts'])
+    write_supervision(S, acc, P.rollouts)
     return acc
 
 def finetune_config(cfg: dict, seed: int = 0):
@@ -199,16 +185,16 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     from route2step.sources import profile_frame_source
     from route2step.models import load_local
     from route2step.interface import TEMPLATES
-    P, V = _paths(root, cfg), variant_settings(cfg)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
     if name not in CHECKPOINTS: raise ValueError(f"unknown correction checkpoint {name!r}; known: {', '.join(CHECKPOINTS)}")
     base, sets = CHECKPOINTS[name]
-    base_dir = P['models'] / base
+    base_dir = P.models / base
     if not (base_dir / 'final' / 'config.json').exists():
         raise FileNotFoundError(f"{base_dir / 'final'}: no expert-path checkpoint '{base}' (run `route2step train --module {base}`)")
-    new = [s for k in sets for s in read_samples(P['rollouts'] / f'{k}.jsonl')]
+    new = [s for k in sets for s in read_samples(P.rollouts / f'{k}.jsonl')]
     expert = read_samples(base_dir / 'samples.jsonl')
     st = stage_settings(cfg, base)
-    out = P['models'] / name
+    out = P.models / name
     key = {'base': base, 'sets': list(sets), 'new': len(new), 'replay': V['replay'], 'finetune': V['finetune'], 'seed': st['seed']}
     h = out / 'history.json'
     if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
@@ -237,9 +223,9 @@ def records_path(root, cfg: dict, name: str, split: str | None = None, dataset: 
     """Where `evaluate_variant` (and `route2step evaluate`) keeps a method's records: runs/<profile>/eval/<name>.jsonl on the
     profile's evaluation split, eval/<split>/<name>.jsonl on another; RxR's under eval/rxr/ in the same way."""
     from route2step.sources import checked_dataset
-    P, V = _paths(root, cfg), variant_settings(cfg)
-    if name == RELEASED_METHOD: return P['eval'] / f'{RELEASED_METHOD}.jsonl'      # the released checkpoints: the evaluation split only
-    d = P['eval'] / ('' if checked_dataset(cfg, dataset) == 'r2r' else dataset)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
+    if name == RELEASED_METHOD: return P.eval / f'{RELEASED_METHOD}.jsonl'      # the released checkpoints: the evaluation split only
+    d = P.eval / ('' if checked_dataset(cfg, dataset) == 'r2r' else dataset)
     return d / f'{name}.jsonl' if split in (None, V['eval_split']) else d / split / f'{name}.jsonl'
 
 def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
@@ -252,17 +238,17 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     same split (`sources.load_profile_split`), records under eval/rxr/ (`records_path`)."""
     from route2step.evaluate import evaluate, write_submission, default_shard
     from route2step.sources import load_profile_split
-    P, V = _paths(root, cfg), variant_settings(cfg)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
     if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress)
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
     s = cfg.get('sft') or {}
     own = split in (None, V['eval_split'])
     sp = load_profile_split(root, cfg, V['eval_split'] if own else split, dataset)
     eps = pick_episodes(sp.episodes, V['eval_episodes']) if own else list(sp.episodes)
-    make_agent = partial(make_variant_agent, name, str(P['models']), s.get('template', 'compact'), bool(s.get('cache_features')))
+    make_agent = partial(make_variant_agent, name, str(P.models), s.get('template', 'compact'), bool(s.get('cache_features')))
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
-    make_env = _env_factory(P, dataset)                  # RxR-CE's episodes do not slide along walls (sources.slides_along_walls)
+    make_env = sources.model_env_factory(root, cfg, dataset)                  # RxR-CE's episodes do not slide along walls (sources.slides_along_walls)
     out = records_path(root, cfg, name, split, dataset)
     recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=name)
@@ -278,16 +264,16 @@ def evaluate_true_progress(root, cfg: dict, checkpoint: str = 'mag', *, workers:
     evaluation episodes; records in runs/<profile>/eval/true_progress_<checkpoint>.jsonl."""
     from route2step.evaluate import evaluate
     from route2step.agent import true_progress_run
-    P, V = _paths(root, cfg), variant_settings(cfg)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
     s = cfg.get('sft') or {}
-    if not (P['models'] / checkpoint / 'final' / 'config.json').exists():
-        raise FileNotFoundError(f"{P['models'] / checkpoint / 'final'}: no MAG checkpoint '{checkpoint}' (run `route2step train --module mag`)")
-    sp, al = _world_split(P, V['eval_split'])
+    if not (P.models / checkpoint / 'final' / 'config.json').exists():
+        raise FileNotFoundError(f"{P.models / checkpoint / 'final'}: no MAG checkpoint '{checkpoint}' (run `route2step train --module mag`)")
+    sp, al = split_and_alignments(root, cfg, V['eval_split'])
     eps = [e for e in pick_episodes(sp.episodes, V['eval_episodes']) if e.episode_id in al]
-    make_agent = partial(make_true_progress_agent, str(P['models'] / checkpoint / 'final'), {e.episode_id: al[e.episode_id] for e in eps},
+    make_agent = partial(make_true_progress_agent, str(P.models / checkpoint / 'final'), {e.episode_id: al[e.episode_id] for e in eps},
                          {e.episode_id: sp.trajectories[e.episode_id] for e in eps}, s.get('template', 'compact'),
                          bool(s.get('cache_features')), reach_m)
-    return evaluate(_env_factory(P), make_agent, eps, P['eval'] / f'true_progress_{checkpoint}.jsonl', shard=(0, 1),
+    return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'true_progress_{checkpoint}.jsonl', shard=(0, 1),
                     workers=workers or V['workers'], max_steps=V['max_steps'], progress=progress, run=true_progress_run,
                     desc=f'{checkpoint} + true steps')
 
@@ -333,13 +319,13 @@ def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None
     import os
     from route2step.evaluate import evaluate
     from route2step.sources import load_profile_split
-    P, V = _paths(root, cfg), variant_settings(cfg)
+    P, V = run_layout(root, cfg), variant_settings(cfg)
     env = {k: os.environ.get(f'ROUTE2STEP_{k.upper()}') for k in ('mia_url', 'mag_url', 'mia_model', 'mag_model')}
     make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env)
     del_check = make_agent()                              # a missing checkpoint fails here, before any worker starts
     del del_check
     eps = pick_episodes(load_profile_split(root, cfg, V['eval_split']).episodes, V['eval_episodes'])
-    return evaluate(_env_factory(P), make_agent, eps, P['eval'] / f'{RELEASED_METHOD}.jsonl', shard=shard, workers=workers or V['workers'],
+    return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'{RELEASED_METHOD}.jsonl', shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD)
 
 

@@ -399,7 +399,8 @@ def vision_settings(cfg: dict) -> VisionConfig:
                            'frame_width': v.get('frame_width', s.get('frame_width', 64)), 'frame_height': v.get('frame_height', s.get('frame_height', 48))})
 
 def tower_path(root, cfg: dict) -> Path:
-    return Path(root) / cfg['run_dir'] / 'vision' / 'tower.safetensors'
+    from route2step.layout import run_layout
+    return run_layout(root, cfg).vision / 'tower.safetensors'
 
 def save_tower(tower, path) -> Path:
     require('safetensors', 'models')
@@ -427,7 +428,8 @@ def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool =
     world = root / cfg['world']['out']
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
     vc = vision_settings(cfg)
-    out = root / cfg['run_dir'] / 'vision'
+    from route2step.layout import run_layout
+    out = run_layout(root, cfg).vision
     key = {'settings': asdict(vc), 'world_generator': json.loads((world / 'world.json').read_text()).get('generator')}
     done = out / 'vision.json'
     if not force and done.exists() and tower_path(root, cfg).exists() and json.loads(done.read_text()).get('key') == key:
