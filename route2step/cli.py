@@ -848,6 +848,7 @@ def cmd_robot(args) -> int:
         from route2step.sources import split_and_alignments
         root, cfg = _repo_and_profile(args)
         P, sensor = run_layout(root, cfg), cfg.get('sensor') or {}
+        if P.world is None: raise ValueError(f"{cfg['_path']}: the simulated robot drives in the profile's embedded world, and it has no 'world:' section")
         sp, steps = split_and_alignments(root, cfg, args.split)
         by = {e.episode_id: e for e in sp.episodes}
         eid = args.episode or sp.episodes[0].episode_id

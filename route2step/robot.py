@@ -306,6 +306,7 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
     from route2step.sources import split_and_alignments
     from route2step.deploy import BackgroundServer, ServerConfig, load_agent_factory, read_trials
     P, D = run_layout(root, cfg), deploy_settings(cfg)
+    if P.world is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the simulated trials run in the profile's embedded world, and it has no 'world:' section")
     s, sensor = cfg.get('sft') or {}, cfg.get('sensor') or {}
     sp, steps = split_and_alignments(root, cfg, D['split'])
     plan, dirs = trial_plan(sp.episodes, D), {}

@@ -23,7 +23,7 @@ from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemp
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from .navgrid import require
 from .vision import tower_path
-from .layout import run_layout
+from .layout import run_layout, world_dir
 
 # %% auto #0
 __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
@@ -645,7 +645,7 @@ def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
     else: t = {}
     rxr = {f'rxr_{k}': sha256_file(f)[:16] for k, f in rxr_train_files(root, cfg).items()}
     if w and alignment == 'ground-truth':
-        return {'world_generator': json.loads((Path(root) / w['out'] / 'world.json').read_text()).get('generator'), **t, **rxr}
+        return {'world_generator': json.loads((world_dir(root, cfg) / 'world.json').read_text()).get('generator'), **t, **rxr}
     ep, _ = split_files(root, cfg, 'train')
     k = {'train': sha256_file(ep)[:16]}
     if alignment == 'espa' and espa_alignments_path(root, cfg, 'train').exists(): k['alignments'] = sha256_file(espa_alignments_path(root, cfg, 'train'))[:16]

@@ -9,6 +9,8 @@ from functools import partial
 from pathlib import Path
 from typing import Callable
 
+from .layout import world_dir
+
 # %% auto #0
 __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'VLNCE_SLIDING',
            'simulator', 'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir',
@@ -62,7 +64,7 @@ def gt_turn_deg(cfg: dict, dataset: str = 'r2r') -> float:
 def scenes_dir(root, cfg: dict) -> Path:
     "Where the scenes are: the world's `scene_datasets`, else `<data_root>/scene_datasets`."
     w = cfg.get('world')
-    if w: return _abs(root, w['out']) / 'scene_datasets'
+    if w: return world_dir(root, cfg) / 'scene_datasets'
     if not cfg.get('data_root'): raise ValueError(f"{_where(cfg)}: the profile has neither a 'world:' section nor a 'data_root'")
     return _abs(root, cfg['data_root']) / 'scene_datasets'
 
@@ -71,7 +73,7 @@ def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path
     rxr, w = checked_dataset(cfg, dataset) == 'rxr', cfg.get('world')
     stem = f'{split}_guide' if rxr else split
     if w:
-        d = _abs(root, w['out']) / 'datasets' / ('RxR_embedded' if rxr else 'R2R_embedded') / split
+        d = world_dir(root, cfg) / 'datasets' / ('RxR_embedded' if rxr else 'R2R_embedded') / split
         ep = d / f'{stem}.json.gz'
         if not ep.exists(): raise FileNotFoundError(f"{ep}: the world has no {'RxR-format ' if rxr else ''}split {split!r} (run `route2step world --profile {cfg['profile']}`)")
         gt = d / f'{stem}_gt.json.gz'
@@ -138,7 +140,7 @@ def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
     "The Landmark-RxR sub-path annotations of `split`: the world's, or the file under a dataset root's `Landmark-RxR/`."
     from route2step.catalog import split_from_name
     if cfg.get('world'):
-        p = _abs(root, cfg['world']['out']) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
+        p = world_dir(root, cfg) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
         if not p.exists(): raise FileNotFoundError(f"{p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
         return p
     looked = []

@@ -425,7 +425,8 @@ def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool =
     torch = require('torch', 'models'); torch.set_num_threads(cpu_threads())
     root = Path(root)
     if not cfg.get('world'): raise ValueError(f"{cfg.get('_path')}: the vision stage needs an embedded world (no 'world:' section)")
-    world = root / cfg['world']['out']
+    from route2step.layout import world_dir
+    world = world_dir(root, cfg)
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
     vc = vision_settings(cfg)
     from route2step.layout import run_layout
