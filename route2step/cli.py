@@ -16,7 +16,7 @@ from typing import Sequence
 import pandas as pd
 
 from . import __version__
-from .layout import run_layout
+from .layout import run_layout, under as _abs      # a profile's path: as it is when absolute, else under the repository
 
 # %% auto #0
 __all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'cmd_stats', 'cmd_metrics', 'cmd_data_check', 'cmd_profile_show',
@@ -161,7 +161,6 @@ def _repo_and_profile(args):
     root = find_repo_root() or Path.cwd()
     return root, load_profile(args.profile, root)
 
-def _abs(root, p): p = Path(p); return p if p.is_absolute() else root / p
 
 def cmd_encoder_train(args) -> int:
     root, cfg = _repo_and_profile(args)

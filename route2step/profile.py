@@ -108,7 +108,6 @@ def profile_schema():
     V = variants.variant_settings({'variants': {'workers': 1}, '_path': '(defaults)'})
     R = run_report.report_settings({})
     train = dataclass_fields(sft.TrainConfig, exclude=('seed',))
-    train['freeze_tower'] = (bool, True)
     options = {
         'near_goal': section('NearGoal', keyword_fields(sft.near_goal_samples, OPTION_FIELDS['near_goal']), "Poses near the goal whose answer is STOP."),
         'off_path': section('OffPath', keyword_fields(sft.off_path_samples, OPTION_FIELDS['off_path']), "Poses off the expert's path, answered toward it."),
@@ -125,8 +124,8 @@ def profile_schema():
                   empty=no_empty())
     Action = section('ActionTraining', {**module_fields, 'on_policy': (Optional[OnPolicy], None)},
                      "sft.mag / sft.unified: as sft.mia, plus on_policy.", empty=no_empty())
-    Eval = section('ModuleEval', {'stride': (int, 3, Pos), 'max_episodes': (Optional[int], None, Pos)},
-                   "The module_training notebook's evaluation frames.")
+    Eval = section('ModuleEval', {k: (a, d, Pos) for k, (a, d) in keyword_fields(sft.eval_mia_on_path, ('stride', 'max_episodes')).items()},
+                   "The module_training notebook's evaluation frames (sft.eval_mia_on_path's keywords).")
     Sft = section('Sft', {
         'stages': (list[Literal[MODULES]], []),
         'template': (Literal[tuple(interface.TEMPLATES)], S['template']),

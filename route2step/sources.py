@@ -9,7 +9,7 @@ from functools import partial
 from pathlib import Path
 from typing import Callable
 
-from .layout import world_dir
+from .layout import world_dir, under as _abs      # a profile's path: as it is when absolute, else under the repository
 
 # %% auto #0
 __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'VLNCE_SLIDING',
@@ -27,10 +27,6 @@ SIMULATORS = ('embedded', 'habitat')
 DATASETS = ('r2r', 'rxr')
 
 def _where(cfg: dict) -> str: return str(cfg.get('_path') or cfg.get('profile'))
-
-def _abs(root, p) -> Path:
-    p = Path(p)
-    return p if p.is_absolute() else Path(root) / p
 
 def simulator(cfg: dict) -> str:
     "The profile's simulator: `embedded` (the default) or `habitat`."
