@@ -21,7 +21,7 @@ from .metrics import path_length
 
 # %% auto #0
 __all__ = ['GT_TURN_DEG', 'STAT_COLUMNS', 'FoundSplit', 'FoundAnnotation', 'split_from_name', 'discover', 'gt_turn_deg_of',
-           'split_statistics', 'statistics_table', 'plot_distributions']
+           'split_statistics', 'statistics_table', 'plot_distributions', 'dataset_statistics']
 
 # %% ../nbs/06_catalog.ipynb #e32c7a71
 @dataclass
@@ -143,3 +143,24 @@ def plot_distributions(rows: Sequence[dict], quantities=('path_length_m', 'instr
     np.atleast_1d(axes)[0].legend(fontsize=7, frameon=False)
     fig.tight_layout()
     return fig
+
+# %% ../nbs/06_catalog.ipynb #8535a2a9
+def dataset_statistics(episodes: Sequence = (), *, gt=None, annotations=None, roots: Sequence = ('data',)):
+    "The statistics table of the `episodes` files, or of every split below `roots` (see above); None when no split is found."
+    from route2step.data import gt_path_for
+    if episodes:
+        rows = []
+        for p in map(Path, episodes):
+            g = Path(gt) if gt else gt_path_for(p)
+            split = p.name[:-len('.json.gz')] if p.name.endswith('.json.gz') else p.stem
+            found = FoundSplit(p.parent.parent.name if split.startswith(p.parent.name) else p.parent.name, split, p, g if g.exists() else None)
+            anns = []
+            if annotations:
+                a = Path(annotations)
+                anns = [FoundAnnotation('landmark_rxr' if 'landmark' in a.name.lower() else 'fgr2r', found.base_split, a)]
+            rows.append(split_statistics(found, anns))
+    else:
+        splits, anns = discover(roots)
+        if not splits: return None
+        rows = [split_statistics(s, anns) for s in splits]
+    return statistics_table(rows)

@@ -9,13 +9,18 @@ from dataclasses import dataclass
 from pathlib import Path
 
 # %% auto #0
-__all__ = ['under', 'RunLayout', 'world_settings', 'world_dir', 'run_layout']
+__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout']
 
 # %% ../nbs/09_layout.ipynb #cd457f83
 def under(root, p) -> Path:
     "`p` itself when absolute, else under `root`."
     p = Path(p)
     return p if p.is_absolute() else Path(root) / p
+
+def shown(p, root) -> str:
+    "`p` relative to the repository `root` when it is inside it, else as it is (a profile may put its run folder anywhere)."
+    p = Path(p)
+    return str(p.relative_to(root)) if p.is_relative_to(root) else str(p)
 
 @dataclass(frozen=True)
 class RunLayout:

@@ -15,7 +15,7 @@ from .results import sha256_file, find_repo_root
 
 # %% auto #0
 __all__ = ['MANIFEST_KINDS', 'ManifestError', 'ExpectedFile', 'ExpectedGlob', 'Manifest', 'load_manifest', 'manifests_dir',
-           'load_manifests', 'FileStatus', 'check_manifest', 'check_all', 'summarize_status']
+           'load_manifests', 'FileStatus', 'check_manifest', 'check_all', 'summarize_status', 'check_data']
 
 # %% ../nbs/04_manifests.ipynb #06844d6a
 MANIFEST_KINDS = ('dataset', 'scenes', 'model')
@@ -161,3 +161,36 @@ def summarize_status(statuses: Iterable[FileStatus]) -> dict[str, dict[str, int]
         d = out.setdefault(s.manifest, {'ok': 0, 'unverified': 0, 'corrupt': 0, 'missing': 0})
         d[s.status] += 1
     return out
+
+# %% ../nbs/04_manifests.ipynb #2fa7ba26
+def check_data(data_root, manifests=None, *, only: Sequence[str] | None = None, hash: bool = True, verbose: bool = False,
+               as_json: bool = False, strict: bool = False) -> int:
+    "Check and print the data root against the manifests (see above); the exit status."
+    import json, sys
+    ms = load_manifests(manifests)
+    if only:
+        unknown = set(only) - {m.id for m in ms}
+        if unknown: raise ValueError(f"unknown manifest id(s) {sorted(unknown)}; known: {', '.join(m.id for m in ms)}")
+        ms = [m for m in ms if m.id in only]
+    statuses = check_all(ms, data_root, hash=hash)
+    if as_json:
+        print(json.dumps([s.__dict__ for s in statuses], indent=1))
+    else:
+        print(f"data root: {Path(data_root).resolve()}  (nothing is downloaded; see each manifest's how_to_get)")
+        summary = summarize_status(statuses)
+        for m in ms:
+            c = summary.get(m.id, {})
+            print(f"\n{m.id:<20} {m.name}  [{m.kind}]  ok {c.get('ok', 0)}, unverified {c.get('unverified', 0)}, "
+                  f"corrupt {c.get('corrupt', 0)}, missing {c.get('missing', 0)}")
+            mine = [s for s in statuses if s.manifest == m.id]
+            if not verbose and all(s.status == 'missing' for s in mine):
+                print(f"  not present under {Path(data_root) / m.root}; to get it: {m.how_to_get.strip().splitlines()[0]} …")
+                continue
+            for s in mine:
+                if verbose or s.status != 'ok':
+                    print(f"  {s.status:<10} {s.path}{'  (optional)' if s.optional else ''}{'  ' + s.detail if s.detail else ''}")
+    corrupt = [s for s in statuses if s.status == 'corrupt' and not s.optional]
+    missing = [s for s in statuses if s.status == 'missing' and not s.optional]
+    if corrupt: print(f"\n{len(corrupt)} corrupt file(s)", file=sys.stderr); return 1
+    if strict and missing: print(f"\n{len(missing)} missing file(s) (--strict)", file=sys.stderr); return 1
+    return 0

@@ -25,9 +25,9 @@ from .navgrid import require
 
 # %% auto #0
 __all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_VOCAB_TEMPLATE_TEXT', 'TINY_SIZES', 'train_tokenizer', 'build_processor',
-           'tiny_vision_config', 'tiny_qwen_config', 'build_tiny', 'load_local', 'save_checkpoint',
-           'no_hf_progress_bars', 'check_frames', 'LocalBackend', 'ServerBackend', 'vision_tower', 'frame_digest',
-           'window_order', 'tower_features', 'cached_vision', 'expand_image_tokens', 'MIAOutput',
+           'load_tower_weights', 'tiny_vision_config', 'tiny_qwen_config', 'build_tiny', 'load_local',
+           'save_checkpoint', 'no_hf_progress_bars', 'check_frames', 'LocalBackend', 'ServerBackend', 'vision_tower',
+           'frame_digest', 'window_order', 'tower_features', 'cached_vision', 'expand_image_tokens', 'MIAOutput',
            'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
 
 # %% ../nbs/31_models.ipynb #3a885a70
@@ -93,6 +93,17 @@ TINY_SIZES = {
                  'vision': dict(depth=2, hidden_size=96, intermediate_size=192, num_heads=3, fullatt_block_indexes=[1])},
 }
 
+def load_tower_weights(visual, path, size: str = 'embedded'):
+    "Load a saved tower into `visual` (a tiny model's `model.model.visual`, or a `build_tower` module); strict."
+    require('safetensors', 'models')
+    from safetensors.torch import load_file
+    p = Path(path)
+    if not p.exists(): raise FileNotFoundError(f"{p}: no pretrained vision tower (run `route2step vision --profile ...`)")
+    try: visual.load_state_dict(load_file(p), strict=True)
+    except Exception as e:
+        raise ValueError(f"{p}: does not fit the tiny '{size}' vision tower ({type(e).__name__}: {str(e)[:300]})") from None
+    return visual
+
 def tiny_vision_config(size: str = 'embedded', out_hidden: int | None = None) -> dict:
     "The vision tower's configuration (keyword arguments of `Qwen2_5_VLVisionConfig`) of tiny size `size`."
     if size not in TINY_SIZES: raise ValueError(f"unknown tiny size {size!r}; known: {', '.join(TINY_SIZES)}")
@@ -126,7 +137,6 @@ def build_tiny(texts: Sequence[str], size: str = 'embedded', seed: int = 0, voca
     torch.manual_seed(seed)
     model = Qwen2_5_VLForConditionalGeneration(tiny_qwen_config(tok, size))
     if tower is not None:
-        from route2step.vision import load_tower_weights
         load_tower_weights(model.model.visual, tower, size)
     model.generation_config.pad_token_id = tok.pad_token_id; model.generation_config.eos_token_id = tok.eos_token_id
     return model.eval(), proc

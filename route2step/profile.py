@@ -19,7 +19,7 @@ from . import results
 __all__ = ['OPTION_FIELDS', 'MODULES', 'PHRASES', 'ProfileError', 'need_pydantic', 'annotation_of', 'dataclass_fields',
            'keyword_fields', 'null_is_default', 'number_text', 'section', 'model_in', 'no_empty_option',
            'profile_schema', 'dotted', 'field_at', 'problem', 'typed_profile', 'check_profile', 'resolved_profile',
-           'load_profile']
+           'load_profile', 'show_profile', 'check_profiles']
 
 # %% ../nbs/08_profile.ipynb #a688365e
 class ProfileError(ValueError):
@@ -300,3 +300,21 @@ def load_profile(name_or_path, root=None) -> dict:
     what every command and paper notebook reads a profile with."""
     cfg = results.load_profile(name_or_path, root)
     return check_profile(cfg, where=cfg['_path'])
+
+# %% ../nbs/08_profile.ipynb #d5238ea7
+def show_profile(name, root=None) -> str:
+    "Profile `name` (a name in configs/ or a path) as YAML with every default filled in, after a comment naming its file."
+    import yaml
+    cfg = load_profile(name, root)
+    return (f"# {cfg['_path']}, with every default filled in (route2step profile show)\n"
+            + yaml.safe_dump(resolved_profile(cfg), sort_keys=False, width=120, allow_unicode=True))
+
+def check_profiles(root=None, names: list[str] | None = None) -> dict[str, str | None]:
+    "{profile file: None when it passes, else the problems} of the profiles `names` (default: every one in configs/)."
+    from route2step.results import available_profiles, find_repo_root
+    root = root or find_repo_root()
+    out = {}
+    for name in names or available_profiles(root):
+        try: out[str(load_profile(name, root)['_path'])] = None
+        except (ValueError, FileNotFoundError, KeyError) as e: out[str(name)] = str(e)
+    return out

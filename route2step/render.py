@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ from .core import Pose
 from .navgrid import require
 
 # %% auto #0
-__all__ = ['CAMERA_HEIGHT_M', 'HFOV_DEG', 'vertical_fov', 'SceneRenderer']
+__all__ = ['CAMERA_HEIGHT_M', 'HFOV_DEG', 'vertical_fov', 'SceneRenderer', 'FrameSource']
 
 # %% ../nbs/12_render.ipynb #1c8da77d
 CAMERA_HEIGHT_M = 1.25       # Habitat's default RGB sensor position [0, 1.25, 0]
@@ -122,3 +123,40 @@ class SceneRenderer:
 
     def __enter__(self): return self
     def __exit__(self, *exc): self.close()
+
+# %% ../nbs/12_render.ipynb #42b5e5ba
+class FrameSource:
+    """Frames of samples: rendered from poses in `scenes_dir` (cached), or read from `frame_files`. Rendering uses the
+    embedded renderer, or, given `env_factory`, one simulator built by it and placed at each pose (habitat)."""
+    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int | None = None, env_factory=None,
+                 cache_mib: int = 1024):
+        # at most 60,000 frames, and at most `cache_mib` of them (640x480 frames: 1,165 per GiB)
+        if cache_size is None: cache_size = max(1, min(60_000, cache_mib * 2**20 // (width * height * 3)))
+        self.scenes_dir, self.size, self.cache_size = Path(scenes_dir), (width, height), cache_size
+        self._renderers, self._cache = {}, OrderedDict()
+        self.env_factory, self._env = env_factory, None
+
+    def frames(self, sample: dict) -> list[np.ndarray]:
+        if sample.get('frame_files'):
+            from PIL import Image
+            return [np.asarray(Image.open(p).convert('RGB')) for p in sample['frame_files']]
+        return [self.render(sample['scene_id'], Pose.from_dict(p)) for p in sample['frames']]
+
+    def render(self, scene_id: str, pose: Pose) -> np.ndarray:
+        key = (scene_id, tuple(np.round(pose.position, 6)), round(pose.heading, 6))
+        if key in self._cache: self._cache.move_to_end(key); return self._cache[key]
+        if self.env_factory is not None:
+            if self._env is None: self._env = self.env_factory()
+            img = self._env.reset(options={'scene': self._env.scene_file(scene_id), 'start': pose})[0].rgb
+        else:
+            if scene_id not in self._renderers:
+                self._renderers[scene_id] = SceneRenderer(self.scenes_dir / scene_id, *self.size)
+            img = self._renderers[scene_id].render(pose)
+        self._cache[key] = img
+        if len(self._cache) > self.cache_size: self._cache.popitem(last=False)
+        return img
+
+    def close(self):
+        for r in self._renderers.values(): r.close()
+        if self._env is not None: self._env.close(); self._env = None
+        self._renderers.clear(); self._cache.clear()

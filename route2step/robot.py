@@ -18,7 +18,7 @@ from .core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, FORWARD_STEP_M, TUR
 # %% auto #0
 __all__ = ['DEPLOY_DEFAULTS', 'Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver',
            'TrialResult', 'ServerError', 'run_trial', 'client_token', 'robot_client', 'deploy_settings', 'trial_plan',
-           'simulated_trials']
+           'simulated_trials', 'drive_robot']
 
 # %% ../nbs/46_robot.ipynb #e072410b
 @dataclass
@@ -330,3 +330,66 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
                                     'steps': al.n, 'words': len(e.instruction_text.split()), 'split': D['split']})
         env.close()
     return dirs
+
+# %% ../nbs/46_robot.ipynb #4330afc8
+def drive_robot(server: str, *, driver: str = 'sim', root=None, cfg: dict | None = None, trials: int = 1, token_file=None,
+                ca_file=None, timeout: float = 60.0, split: str = 'val_unseen', episode: str | None = None,
+                heading_jitter: float = 10.0, instruction: str | None = None, interface: str = 'eth0',
+                task_id: str | None = None, robot_id: str = '', metadata: dict | None = None, max_steps: int = 500) -> int:
+    "Run trials against a deployment server (see above); the number of failed trials."
+    import sys
+    import httpx
+    meta = dict(metadata or {})
+    token = client_token(token_file)
+    if driver == 'go2':
+        if not instruction: raise ValueError("--driver go2 needs --instruction (the route instruction to follow)")
+        drv = None
+        def plan():
+            nonlocal drv
+            drv = Go2D455Driver(Go2Settings(network_interface=interface)).start()
+            for k in range(trials):
+                if k: input(f'place the robot at the start pose for trial {k + 1} of {trials} and press Enter ')
+                yield instruction, drv, {**meta, 'trial': k}
+        closers = [lambda: drv is not None and drv.close()]
+    else:
+        from route2step.embedded import EmbeddedEnv
+        from route2step.layout import run_layout
+        from route2step.sources import split_and_alignments
+        P, sensor = run_layout(root, cfg), cfg.get('sensor') or {}
+        if P.world is None: raise ValueError(f"{cfg['_path']}: the simulated robot drives in the profile's embedded world, and it has no 'world:' section")
+        sp, steps = split_and_alignments(root, cfg, split)
+        by = {e.episode_id: e for e in sp.episodes}
+        eid = episode or sp.episodes[0].episode_id
+        if eid not in by: raise ValueError(f"episode {eid!r} is not in {split} of profile {cfg['profile']} ({len(by)} episodes)")
+        e = by[eid]
+        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
+        def plan():                                          # each driver is built right before its trial (it resets the env)
+            for k in range(trials):
+                yield e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
+                                                          heading_jitter_deg=heading_jitter, seed=k), {
+                    'episode_id': eid, 'trial': k, 'steps': steps[eid].n, 'environment': Path(e.scene_id).stem, **meta}
+        closers = [env.close]
+    refused = (f'the server at {server} refused the token (401): give the one it was started with '
+               '(--token-file or $ROUTE2STEP_TOKEN)')
+    failed = 0
+    try:
+        with robot_client(server, token, ca_file, timeout) as http:
+            try: h = http.get('/health')
+            except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {server} ({ex}); start one with `route2step serve`") from None
+            if h.status_code == 401: raise ValueError(refused)
+            if h.status_code != 200: raise ValueError(f'the server at {server} answered /health with {h.status_code}')
+            for instr, drv_k, m in plan():
+                try:
+                    r = run_trial(http, drv_k, instr, task_id=task_id or m.get('episode_id', ''), robot_id=robot_id,
+                                  metadata=m, max_steps=max_steps)
+                except ServerError as ex:
+                    if ex.status == 401: raise ValueError(refused) from None    # every trial would fail the same way
+                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
+                except httpx.HTTPError as ex:
+                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
+                lat = sorted(r.latencies_ms)
+                print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "
+                      f"latency p50 {lat[len(lat) // 2]:.1f} ms, {sum(r.replanned)} re-planning rounds")
+    finally:
+        for c in closers: c()
+    return failed

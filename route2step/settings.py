@@ -67,7 +67,7 @@ TRAINING_ROWS = ('Base model', 'Vision transformer', 'Number of GPUs', 'Global b
                  'Subsequent learning rate', 'Optimizer', 'Scheduler', 'Warmup ratio', 'Weight decay', 'Gradient clipping', 'Precision')
 
 def expert_path_config(cfg: dict, module: str):
-    "The `TrainConfig` of a module's expert-path stage (as `sft.train_stage` builds it from `stage_settings`)."
+    "The `TrainConfig` of a module's expert-path stage (as `stages.train_stage` builds it from `stage_settings`)."
     from route2step.sft import TrainConfig, stage_settings
     s = stage_settings(cfg, module)
     return TrainConfig(seed=s['seed'], **s['train'])

@@ -22,17 +22,18 @@ from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemp
                                   mia_frame_indices, actions_to_text, parse_action_chunk, ACTION_TEXT, STOP_TOKEN)
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from .navgrid import require
+from .render import FrameSource
 from .vision import tower_path
 from .layout import run_layout, world_dir
 
 # %% auto #0
 __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
            'near_goal_samples', 'off_path_samples', 'wall_contact_samples', 'noisy_expert_samples', 'write_samples',
-           'read_samples', 'FrameSource', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate',
-           'sample_length', 'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora',
-           'resuming_trainer', 'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
-           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'rxr_train_files', 'stage_samples',
-           'train_stage']
+           'read_samples', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length',
+           'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer',
+           'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
+           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'rxr_train_files', 'training_data_key',
+           'stage_samples']
 
 # %% ../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -256,44 +257,6 @@ def read_samples(path) -> list[dict]:
             if k not in r: raise ValueError(f"{path}: sample {r.get('sample_id')}: field {k!r} is missing")
         if not r.get('frames') and not r.get('frame_files'): raise ValueError(f"{path}: sample {r['sample_id']}: no frames")
     return recs
-
-# %% ../nbs/32_sft.ipynb #44f64937
-class FrameSource:
-    """Frames of samples: rendered from poses in `scenes_dir` (cached), or read from `frame_files`. Rendering uses the
-    embedded renderer, or, given `env_factory`, one simulator built by it and placed at each pose (habitat)."""
-    def __init__(self, scenes_dir, width: int = 64, height: int = 48, cache_size: int | None = None, env_factory=None,
-                 cache_mib: int = 1024):
-        # at most 60,000 frames, and at most `cache_mib` of them (640x480 frames: 1,165 per GiB)
-        if cache_size is None: cache_size = max(1, min(60_000, cache_mib * 2**20 // (width * height * 3)))
-        self.scenes_dir, self.size, self.cache_size = Path(scenes_dir), (width, height), cache_size
-        self._renderers, self._cache = {}, OrderedDict()
-        self.env_factory, self._env = env_factory, None
-
-    def frames(self, sample: dict) -> list[np.ndarray]:
-        if sample.get('frame_files'):
-            from PIL import Image
-            return [np.asarray(Image.open(p).convert('RGB')) for p in sample['frame_files']]
-        return [self.render(sample['scene_id'], Pose.from_dict(p)) for p in sample['frames']]
-
-    def render(self, scene_id: str, pose: Pose) -> np.ndarray:
-        key = (scene_id, tuple(np.round(pose.position, 6)), round(pose.heading, 6))
-        if key in self._cache: self._cache.move_to_end(key); return self._cache[key]
-        if self.env_factory is not None:
-            if self._env is None: self._env = self.env_factory()
-            img = self._env.reset(options={'scene': self._env.scene_file(scene_id), 'start': pose})[0].rgb
-        else:
-            if scene_id not in self._renderers:
-                from route2step.render import SceneRenderer
-                self._renderers[scene_id] = SceneRenderer(self.scenes_dir / scene_id, *self.size)
-            img = self._renderers[scene_id].render(pose)
-        self._cache[key] = img
-        if len(self._cache) > self.cache_size: self._cache.popitem(last=False)
-        return img
-
-    def close(self):
-        for r in self._renderers.values(): r.close()
-        if self._env is not None: self._env.close(); self._env = None
-        self._renderers.clear(); self._cache.clear()
 
 # %% ../nbs/32_sft.ipynb #e54e732e
 def sample_messages(sample: dict, template: PromptTemplate) -> list[dict]:
@@ -630,7 +593,7 @@ def rxr_train_files(root, cfg: dict) -> dict:
         raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: the profile lists rxr in datasets:, so MIA and MAG "
                                 f"train on RxR's train split too, and its files are missing: {e}") from e
 
-def _data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
+def training_data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
     """What the training data came from: the world's generator, or the train split's and its alignments' contents;
     with rxr in the profile's datasets, also RxR's train episodes, gt and Landmark-RxR annotations."""
     from route2step.sources import split_files, espa_alignments_path
@@ -687,47 +650,3 @@ def stage_samples(root, cfg: dict, module: str) -> tuple[list[dict], list[str]]:
         env.close()
     return samples, texts
 
-def train_stage(root, cfg: dict, module: str, *, out_dir=None, max_steps: int | None = None, ddp_backend: str | None = None,
-                force: bool = False, progress: bool = True) -> dict:
-    "Train one module for a profile (see above); returns the summary (also in history.json)."
-    from route2step.models import build_tiny, load_local
-    root = Path(root)
-    st = stage_settings(cfg, module)
-    if max_steps is not None: st['train']['max_steps'] = max_steps
-    if ddp_backend: st['train']['ddp_backend'] = ddp_backend
-    from route2step.on_policy import on_policy_settings, rounds_done, run_on_policy_rounds
-    op = on_policy_settings(cfg, module)
-    distributed = int(os.environ.get('WORLD_SIZE', '1')) > 1     # on-policy rounds run in one process: not under torchrun
-    from route2step.sources import profile_frame_source
-    out = Path(out_dir) if out_dir else run_layout(root, cfg).models / module
-    done = out / 'history.json'
-    key = json.loads(json.dumps({**st, 'template_spec': asdict(TEMPLATES[st['template']])}))   # a changed template retrains
-    data_key = _data_key(root, cfg, st['alignment'], st['tower'])
-    if not force and done.exists() and (out / 'final' / 'config.json').exists():
-        h = json.loads(done.read_text())
-        if (h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items())
-                and not any(k.startswith('rxr_') and k not in data_key for k in h)):   # rxr dropped from datasets: retrain
-            return h if rounds_done(h, op) or distributed else run_on_policy_rounds(root, cfg, module, out, progress=progress)
-    samples, texts = stage_samples(root, cfg, module)
-    template = TEMPLATES[st['template']]
-    out.mkdir(parents=True, exist_ok=True)
-    main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
-    if main_rank: write_samples(samples, out / 'samples.jsonl')
-    if st['base_model']: model, proc = load_local(root / st['base_model'])
-    else: model, proc = build_tiny(texts, st['size'], seed=st['seed'], image_size=st['image_size'],
-                                   tower=tower_path(root, cfg) if st['tower'] else None)
-    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-    features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
-    if features is not None: cache_sample_features(features, samples, progress)
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress,
-                    features=features)
-    fs.close()
-    h = json.loads(done.read_text()) if done.exists() else {}
-    if h and main_rank:
-        h.update({'stage': key, **data_key, 'parameters': sum(p.numel() for p in model.parameters())})
-        done.write_text(json.dumps(h, indent=1))
-    if op is not None and not distributed: h = run_on_policy_rounds(root, cfg, module, out, progress=progress)
-    elif op is not None and main_rank:
-        print(f"{module}: expert-path training done; its sft.on_policy rounds run in one process: run `route2step train "
-              f"--module {module}` again without torchrun", flush=True)
-    return h

@@ -219,7 +219,7 @@ def split_and_alignments(root, cfg: dict, split: str):
     return load_profile_split(root, cfg, split), split_alignments(root, cfg, split)
 
 def profile_frame_source(root, cfg: dict, width: int, height: int):
-    "The `sft.FrameSource` that renders the profile's frames at `width`×`height`."
-    from route2step.sft import FrameSource
+    "The `render.FrameSource` that renders the profile's frames at `width`×`height`."
+    from route2step.render import FrameSource
     if simulator(cfg) == 'embedded': return FrameSource(scenes_dir(root, cfg), width, height)
     return FrameSource(scenes_dir(root, cfg), width, height, env_factory=env_factory(root, cfg, width=width, height=height))

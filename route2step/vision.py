@@ -24,7 +24,7 @@ __all__ = ['PRETEXT_COLUMNS', 'FREE_WALK_MAX_M', 'ROOM_CLASSES', 'NO_CLASS', 'co
            'pretext_dataset', 'image_processor', 'merged_token_count', 'merged_tokens', 'train_tower', 'pretext_scores',
            'tower_digest', 'pose_key', 'FeatureStore', 'steering_labels', 'stopping_labels', 'linear_probe',
            'probe_frames', 'probe_table', 'tower_feature_fn', 'pixel_feature_fn', 'vision_settings', 'tower_path',
-           'save_tower', 'load_tower_weights', 'train_vision_stage']
+           'save_tower', 'train_vision_stage']
 
 # %% ../nbs/27_vision.ipynb #b7df8b15
 PRETEXT_COLUMNS = 8
@@ -270,7 +270,7 @@ def pose_key(pose: Pose) -> tuple:
 
 class FeatureStore:
     """Tower features of frames by (scene, pose), on disk under `root/<tower digest>/` (see above). `frames` renders
-    the frames of a scene at poses: an `sft.FrameSource` (its `render(scene_id, pose)`)."""
+    the frames of a scene at poses: an `render.FrameSource` (its `render(scene_id, pose)`)."""
     def __init__(self, root, tower, frame_source, image_size: int = 56, batch: int = 256):
         from route2step.models import tower_features
         self.tower, self.frame_source, self.batch, self.proc = tower, frame_source, batch, image_processor(image_size)
@@ -408,17 +408,6 @@ def save_tower(tower, path) -> Path:
     p = Path(path); p.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(p, 'wb') as f: f.write(save({k: v.contiguous() for k, v in tower.state_dict().items()}))
     return p
-
-def load_tower_weights(visual, path, size: str = 'embedded'):
-    "Load a saved tower into `visual` (a tiny model's `model.model.visual`, or a `build_tower` module); strict."
-    require('safetensors', 'models')
-    from safetensors.torch import load_file
-    p = Path(path)
-    if not p.exists(): raise FileNotFoundError(f"{p}: no pretrained vision tower (run `route2step vision --profile ...`)")
-    try: visual.load_state_dict(load_file(p), strict=True)
-    except Exception as e:
-        raise ValueError(f"{p}: does not fit the tiny '{size}' vision tower ({type(e).__name__}: {str(e)[:300]})") from None
-    return visual
 
 def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool = True) -> dict:
     "Pretrain the profile's vision tower (see above); returns the summary written to vision.json."
