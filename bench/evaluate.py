@@ -12,18 +12,18 @@ from functools import partial
 from pathlib import Path
 
 from route2step.data import load_split
-from route2step.embedded import EmbeddedEnv
-from route2step.evaluate import evaluate
+from route2step.world.embedded import EmbeddedEnv
+from route2step.navigation.evaluate import evaluate
 from route2step.results import find_repo_root, write_bench
-from route2step.variants import pick_episodes
-from route2step.worlds import build_world
+from route2step.navigation.variants import pick_episodes
+from route2step.world.worlds import build_world
 
 
 def make_agent(mia_dir, mag_dir):
     import torch; torch.set_num_threads(1)
-    from route2step.agent import Route2StepAgent
-    from route2step.interface import TEMPLATES
-    from route2step.models import LocalBackend, MIA, MAG
+    from route2step.navigation.agent import Route2StepAgent
+    from route2step.modules.interface import TEMPLATES
+    from route2step.modules.models import LocalBackend, MIA, MAG
     t = TEMPLATES['compact']
     return Route2StepAgent(MIA(LocalBackend.from_path(mia_dir), t), MAG(LocalBackend.from_path(mag_dir), t))
 
@@ -42,7 +42,7 @@ if __name__ == '__main__':
     if all((models / m / 'final' / 'config.json').exists() for m in ('mia', 'mag')):
         mia, mag, kind = models / 'mia' / 'final', models / 'mag' / 'final', 'trained embedded checkpoints'
     else:
-        from route2step.models import build_tiny, save_checkpoint
+        from route2step.modules.models import build_tiny, save_checkpoint
         texts = [e.instruction_text for e in sp.episodes]
         mia, mag = (save_checkpoint(*build_tiny(texts, 'embedded', seed=s), tmp / n) for s, n in ((0, 'mia'), (1, 'mag')))
         kind = 'freshly initialised tiny models'

@@ -31,9 +31,9 @@ def robot(idx, url, world, deadline, out, token=None):
     "One simulated robot: trials back to back until the deadline; per-frame (latency ms, replanned) and errors."
     import httpx
     from route2step.data import load_split
-    from route2step.embedded import EmbeddedEnv
-    from route2step.robot import SimulatedDriver, run_trial, ServerError, robot_client
-    from route2step.variants import pick_episodes
+    from route2step.world.embedded import EmbeddedEnv
+    from route2step.deployment.robot import SimulatedDriver, run_trial, ServerError, robot_client
+    from route2step.navigation.variants import pick_episodes
     sp = load_split(Path(world) / 'datasets' / 'R2R_embedded' / 'val_unseen' / 'val_unseen.json.gz')
     eps = pick_episodes(sp.episodes, 25)
     env = EmbeddedEnv(str(Path(world) / 'scene_datasets'), width=128, height=96)
@@ -66,7 +66,7 @@ def robot(idx, url, world, deadline, out, token=None):
 def misbehaving(url, world, out, token=None):
     "A robot that vanishes mid-trial, and one that sends malformed requests inside a live trial."
     import httpx
-    from route2step.deploy import encode_jpeg
+    from route2step.deployment.deploy import encode_jpeg
     rng = np.random.default_rng(0)
     frame = encode_jpeg((rng.random((96, 128, 3)) * 255).astype(np.uint8))
     rec = {'vanished': None, 'rejections': [], 'errors': [], 'unauthenticated': []}
@@ -98,7 +98,7 @@ def free_port():
 
 
 def run(n_robots, seconds, root, world, models, tmp, ttl=3.0, auth=False):
-    from route2step.deploy import read_trials, check_trial_log, trial_log_paths
+    from route2step.deployment.deploy import read_trials, check_trial_log, trial_log_paths
     import secrets
     tag = f"{n_robots}{'-auth' if auth else ''}"
     token = secrets.token_urlsafe(32) if auth else None
@@ -161,7 +161,7 @@ if __name__ == '__main__':
     ap.add_argument('--robots', type=int, nargs='+', default=[1, 4]); ap.add_argument('--seconds', type=float, default=60)
     args = ap.parse_args()
     from route2step.results import find_repo_root, write_bench
-    from route2step.worlds import build_world
+    from route2step.world.worlds import build_world
     root = find_repo_root(Path(__file__).parent)
     world = root / 'runs' / 'embedded' / 'world'
     if not (world / 'world.json').exists(): build_world(world, 'embedded', 0, progress=False)
@@ -170,7 +170,7 @@ if __name__ == '__main__':
     if all((models / m / 'final' / 'config.json').exists() for m in ('mia+S', 'mag+A')): kind = 'trained embedded checkpoints (mia+S, mag+A)'
     else:
         from route2step.data import load_split
-        from route2step.models import build_tiny, save_checkpoint
+        from route2step.modules.models import build_tiny, save_checkpoint
         sp = load_split(world / 'datasets' / 'R2R_embedded' / 'val_unseen' / 'val_unseen.json.gz')
         models = tmp / 'models'
         for s, n in ((0, 'mia+S'), (1, 'mag+A')): save_checkpoint(*build_tiny([e.instruction_text for e in sp.episodes], 'embedded', seed=s), models / n / 'final')

@@ -16,11 +16,11 @@ from pathlib import Path
 import torch
 
 from route2step.data import load_split
-from route2step.models import build_tiny, vision_tower
+from route2step.modules.models import build_tiny, vision_tower
 from route2step.results import find_repo_root, write_bench
-from route2step.sft import FrameSource, TrainConfig, expert_samples, train_sft, cache_sample_features
-from route2step.vision import FeatureStore
-from route2step.worlds import build_world, read_steps
+from route2step.modules.sft import FrameSource, TrainConfig, expert_samples, train_sft, cache_sample_features
+from route2step.modules.vision import FeatureStore
+from route2step.world.worlds import build_world, read_steps
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument('--steps', type=int, default=12); ap.add_argument('--batch', type=int, default=32)

@@ -17,11 +17,11 @@ import numpy as np
 
 from route2step.core import Pose, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT
 from route2step.data import load_split
-from route2step.embedded import EmbeddedEnv
-from route2step.houses import generate_house, write_house
-from route2step import navgrid as ng
+from route2step.world.embedded import EmbeddedEnv
+from route2step.world.houses import generate_house, write_house
+from route2step.world import navgrid as ng
 from route2step.results import find_repo_root, write_bench
-from route2step.worlds import build_world, SPLITS
+from route2step.world.worlds import build_world, SPLITS
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
 ap.add_argument('--world', default=None, help='a built world (default: runs/embedded/world, built if missing)')

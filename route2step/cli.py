@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import __version__
-from . import stages
+from .pipeline import stages
 from .layout import under
 
 # %% auto #0
@@ -26,7 +26,7 @@ __all__ = ['repo_and_profile', 'parse_shard', 'parse_metadata', 'cmd_stats', 'cm
 def repo_and_profile(args):
     "The repository root (else the working folder) and the checked profile `--profile` names."
     from route2step.results import find_repo_root
-    from route2step.profile import load_profile
+    from route2step.pipeline.profile import load_profile
     root = find_repo_root() or Path.cwd()
     return root, load_profile(args.profile, root)
 
@@ -68,19 +68,19 @@ def cmd_data_check(args) -> int:
                       as_json=args.json, strict=args.strict)
 
 def cmd_profile_show(args) -> int:
-    from route2step.profile import show_profile
+    from route2step.pipeline.profile import show_profile
     print(show_profile(args.profile), end='')
     return 0
 
 def cmd_profile_check(args) -> int:
-    from route2step.profile import check_profiles
+    from route2step.pipeline.profile import check_profiles
     res = check_profiles(names=args.profiles)
     for path, problems in res.items(): print(problems or f"{path}: ok")
     return 1 if any(res.values()) else 0
 
 def cmd_world(args) -> int:
     from route2step.results import find_repo_root
-    from route2step.profile import load_profile
+    from route2step.pipeline.profile import load_profile
     root = find_repo_root() or Path.cwd()
     stages.run_world(root, load_profile(args.profile, root) if args.profile else None, preset=args.preset, seed=args.seed,
                  out=args.out, force=args.force, progress=not args.quiet)
@@ -145,28 +145,28 @@ def cmd_trials(args) -> int:
 
 def cmd_reproduce(args) -> int:
     from route2step.results import find_repo_root
-    from route2step.profile import load_profile
-    from route2step.reproduce import reproduce
+    from route2step.pipeline.profile import load_profile
+    from route2step.pipeline.reproduce import reproduce
     root = find_repo_root()
     if root is None: raise ValueError("reproduce must run inside the route2step repository (no settings.ini + nbs/ found)")
     return reproduce(root, load_profile(args.profile, root), notebooks=args.notebook, lanes=args.lanes, force=args.force,
                      stages=not args.no_stages, rerun=args.rerun or ())
 
 def cmd_sweep(args) -> int:
-    from route2step.sweep import parse_grid, run_sweep
+    from route2step.pipeline.sweep import parse_grid, run_sweep
     root, cfg = repo_and_profile(args)
     run_sweep(root, cfg, args.notebook, parse_grid(args.grid), out=args.out, progress=not args.quiet)
     return 0
 
 def cmd_serve(args) -> int:
-    from route2step.deploy import CONFIG_HELP, serve_profile
+    from route2step.deployment.deploy import CONFIG_HELP, serve_profile
     serve_profile(*repo_and_profile(args), method=args.method, models=args.models, host=args.host, port=args.port,
                   log_dir=args.log_dir, token_file=args.token_file, no_auth=args.no_auth, ssl_certfile=args.ssl_certfile,
                   ssl_keyfile=args.ssl_keyfile, log_level=args.log_level, **{k: getattr(args, k) for k in CONFIG_HELP})
     return 0
 
 def cmd_robot(args) -> int:
-    from route2step.robot import drive_robot
+    from route2step.deployment.robot import drive_robot
     root, cfg = repo_and_profile(args) if args.driver == 'sim' else (None, None)
     failed = drive_robot(args.server, driver=args.driver, root=root, cfg=cfg, trials=args.trials, token_file=args.token_file,
                          ca_file=args.ca_file, timeout=args.timeout, split=args.split, episode=args.episode,
@@ -290,7 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Supervised fine-tuning of one module on the profile's train split: D_E samples, vision tower frozen, "
                                    "merger and language model trained. Where the profile has sft.on_policy, MAG (told the true steps) and the unified "
                                    "baseline are then rolled out on train episodes and trained on the states they visit, labelled by the "
-                                   "expert (route2step.on_policy; round by round, resumable). Works under torchrun/accelerate (without "
+                                   "expert (route2step.navigation.on_policy; round by round, resumable). Works under torchrun/accelerate (without "
                                    "on-policy rounds); --ddp-backend gloo on CPUs.")
     t.add_argument('--profile', default='embedded'); t.add_argument('--module', choices=['mia', 'mag', 'unified'], required=True)
     t.add_argument('--max-steps', type=int, help="override the profile's max_steps (the expert-path training, not the on-policy rounds)"); t.add_argument('--out', help='run folder')
@@ -309,7 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
     va = sub.add_parser('variants', help='fine-tune the correction checkpoints of the ablation variants from the expert-path ones',
                         description="Train what the named variants need (default: the profile's list): mia+S, mag+A, mag+A_implicit, "
                                     "mag+G, unified+SG. Cached by settings; resumable.")
-    va.add_argument('--profile', default='embedded'); va.add_argument('--variant', nargs='+', help='variant names (see route2step.variants.VARIANTS)')
+    va.add_argument('--profile', default='embedded'); va.add_argument('--variant', nargs='+', help='variant names (see route2step.navigation.variants.VARIANTS)')
     va.add_argument('--checkpoint', nargs='+', help='only these correction checkpoints (e.g. mag+A; reproduce trains them side by side)')
     va.add_argument('--force', action='store_true'); va.add_argument('--quiet', action='store_true')
     va.set_defaults(func=cmd_variants)
@@ -398,7 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument('--no-auth', action='store_true', help='no token needed (only with --host 127.0.0.1)')
     se.add_argument('--ssl-certfile', help='TLS certificate (PEM): serve HTTPS'); se.add_argument('--ssl-keyfile', help='its private key (PEM)')
     from dataclasses import fields as _fields
-    from route2step.deploy import ServerConfig as _SC, CONFIG_HELP as _help
+    from route2step.deployment.deploy import ServerConfig as _SC, CONFIG_HELP as _help
     _flag = {'session_ttl_s': '--ttl', 'verdict_ttl_s': '--verdict-ttl'}
     for f in _fields(_SC):
         if f.name in _help:

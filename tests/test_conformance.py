@@ -100,11 +100,11 @@ def test_alignment_over_a_real_trajectory(r2r):
 
 def test_fgr2r_projects_onto_every_r2r_ce_trajectory(shared_data, r2r):
     "Every joined FG-R2R instruction maps onto its R2R-CE gt trajectory: monotone, non-empty segments covering every frame."
-    from route2step.mapping import map_annotations
+    from route2step.alignment.mapping import map_annotations
     j = join_annotations(r2r.episodes, read_fgr2r(shared_data / 'fgr2r/FGR2R_val_unseen.json'))
     rep = map_annotations(j.joined, r2r.episodes.by_id(), r2r.trajectories)
     assert rep.counts() == {'mapped': 1839}
-    from route2step.mapping import map_and_refine
+    from route2step.alignment.mapping import map_and_refine
     refined, counts = map_and_refine(j.joined, r2r.episodes.by_id(), r2r.trajectories)
     assert counts['boundaries'] == sum(al.n - 1 for al in rep.alignments.values()) == 4848
     assert 0 < counts['moved_by_turn_refinement'] < counts['boundaries']          # 603 here

@@ -11,7 +11,7 @@ pytest.importorskip('fastapi')
 from schemathesis.engine import events, from_schema
 
 from route2step.core import MOVE_FORWARD, STOP
-from route2step.deploy import (ServerConfig, TrialRegistry, Tokens, create_app, new_token, check_trial_log, read_trials,
+from route2step.deployment.deploy import (ServerConfig, TrialRegistry, Tokens, create_app, new_token, check_trial_log, read_trials,
                                read_trial_log, trial_log_paths)
 
 TTL = 30.0          # seconds of the registry's clock, which the test moves on by STEP before every request

@@ -9,7 +9,7 @@ from hypothesis import given, settings, strategies as st
 
 sys.path.insert(0, str(Path(__file__).parent))
 from espa_reference import reference_dp
-from route2step.espa import dp_backend, dp_segments, align, ESPAConfig, uniform_alignment, alignment_quality
+from route2step.alignment.espa import dp_backend, dp_segments, align, ESPAConfig, uniform_alignment, alignment_quality
 
 
 @settings(max_examples=200, deadline=None)
@@ -35,7 +35,7 @@ def test_espa_without_frames_on_real_fgr2r(shared_data):
     """E-SPA's action and duration terms (the ones that need no frames) on R2R-CE gt trajectories with FG-R2R's
     sub-instructions: every episode aligns, the turn-led first steps start where the actions say."""
     from route2step.data import load_split, read_fgr2r, join_annotations
-    from route2step.steps import StepProcessor
+    from route2step.alignment.steps import StepProcessor
     sp = load_split(shared_data / 'r2r_vlnce/val_unseen/val_unseen.json.gz', shared_data / 'r2r_vlnce/val_unseen/val_unseen_gt.json.gz')
     j = join_annotations(sp.episodes, read_fgr2r(shared_data / 'fgr2r/FGR2R_val_unseen.json'))
     proc = StepProcessor()
@@ -57,7 +57,7 @@ def test_espa_cli_on_the_smoke_world(tmp_path):
     second run resumes without redoing anything."""
     pytest.importorskip('panda3d')
     import json, subprocess
-    from route2step.espa import read_alignments
+    from route2step.alignment.espa import read_alignments
     exe = str(Path(sys.executable).with_name('route2step'))
     repo = Path(__file__).resolve().parent.parent
     assert subprocess.run([exe, 'world', '--profile', 'smoke', '--quiet'], cwd=repo, capture_output=True).returncode == 0

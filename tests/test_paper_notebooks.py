@@ -107,7 +107,7 @@ def test_module_training_and_configuration(smoke_run):
 
 
 def test_level_separation_tables(smoke_run):
-    from route2step.variants import VARIANTS
+    from route2step.navigation.variants import VARIANTS
     a = pd.read_csv(SMOKE / 'tables/correction_allocation.csv')
     assert list(a.variant) == [v for v, x in VARIANTS.items() if 'correction_allocation' in x.tables]
     assert (a.SR_lo <= a.SR).all() and (a.SR <= a.SR_hi).all() and (a.episodes == 3).all()
@@ -182,7 +182,7 @@ def test_real_world_tables(smoke_run):
     sc = pd.read_csv(SMOKE / 'tables/realworld_controlled_simulated.csv')
     assert list(sc.columns) == ['Metric', 'frozen unified', 'frozen unified +MIA', 'Route2Step']
     assert all(v.endswith('/ 1') for v in sc.iloc[0, 1:])
-    from route2step.deploy import check_trial_log
+    from route2step.deployment.deploy import check_trial_log
     logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name not in ('trials.jsonl', 'rejects.jsonl')]
     assert len(logs) >= 5 and all(check_trial_log(f) == [] for f in logs)
     assert (SMOKE / 'figures/realworld_simulated_progress.png').stat().st_size > 5_000
@@ -192,7 +192,7 @@ def test_serve_and_robot_commands(smoke_run, tmp_path):
     """The deployment server started with one command, a simulated robot running trials against it, and a clean stop."""
     import signal, socket, time
     import httpx
-    from route2step.deploy import check_trial_log, read_trials
+    from route2step.deployment.deploy import check_trial_log, read_trials
     with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
     url = f'http://127.0.0.1:{port}'
     import secrets
@@ -306,8 +306,8 @@ def test_vision_pretraining_and_the_gate_tables(smoke_run):
 
 def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run):
     "The report stage: videos of a few episodes of each main-results method, and the run's page linking them."
-    from route2step.run_report import check_page, MAIN_RESULTS_METHODS
-    from route2step.video import video_info
+    from route2step.navigation.run_report import check_page, MAIN_RESULTS_METHODS
+    from route2step.navigation.video import video_info
     from route2step.results import read_records
     run = REPO / 'runs' / 'smoke'
     page = run / 'report' / 'index.html'

@@ -16,12 +16,12 @@ import pytest
 pytest.importorskip('panda3d'); pytest.importorskip('imageio_ffmpeg')
 
 from route2step.data import load_split
-from route2step.embedded import EmbeddedEnv
-from route2step.evaluate import evaluate, ForwardAgent, GTReplayAgent
+from route2step.world.embedded import EmbeddedEnv
+from route2step.navigation.evaluate import evaluate, ForwardAgent, GTReplayAgent
 from route2step.results import read_records
-from route2step.run_report import check_page
-from route2step.video import video_info, FRAME_SIZE
-from route2step.worlds import build_world
+from route2step.navigation.run_report import check_page
+from route2step.navigation.video import video_info, FRAME_SIZE
+from route2step.world.worlds import build_world
 
 EXE = str(Path(sys.executable).with_name('route2step'))
 

@@ -14,10 +14,10 @@ import yaml
 pytest.importorskip('panda3d'); pytest.importorskip('trimesh')
 from route2step.core import STOP
 from route2step.data import RXR_ENGLISH, read_episodes
-from route2step.evaluate import ForwardAgent, evaluate
-from route2step.sources import (env_factory, load_profile_split, probe_queries_path, probe_truth_counts, profile_datasets,
+from route2step.navigation.evaluate import ForwardAgent, evaluate
+from route2step.alignment.sources import (env_factory, load_profile_split, probe_queries_path, probe_truth_counts, profile_datasets,
                                 split_files)
-from route2step.worlds import build_world, read_steps
+from route2step.world.worlds import build_world, read_steps
 
 EXE = str(Path(sys.executable).with_name('route2step'))
 
@@ -67,7 +67,7 @@ def test_the_gt_trajectory_scores_as_itself_and_a_walker_through_evaluate_varian
     for r in recs:
         assert r['SR'] == 1.0 and r['NE'] < 0.5 and r['nDTW'] == pytest.approx(1.0) and r['SPL'] > 0.5
     # the variants' evaluation over the RxR split: the same runner, records under eval/rxr/ (a walker for the checkpoint)
-    import route2step.variants as variants
+    import route2step.navigation.variants as variants
     monkeypatch.setattr(variants, 'make_variant_agent', lambda *a, **k: ForwardAgent())
     out = variants.evaluate_variant(d, cfg, 'level_separated', dataset='rxr', workers=1, progress=False)
     assert [r['episode_id'] for r in out] == [e.episode_id for e in variants.pick_episodes(sp.episodes, 2)]

@@ -30,7 +30,7 @@ def test_train_cli_writes_a_loadable_checkpoint(tmp_path):
     assert r.returncode == 0, r.stderr[-3000:]
     h = json.loads((out / 'history.json').read_text())
     assert h['world_size'] == 1 and h['counts']['frozen'] > 0 and h['counts']['trainable'] > 0
-    from route2step.models import load_local
+    from route2step.modules.models import load_local
     model, proc = load_local(out / 'final', device='cpu')
     assert model.config.model_type == 'qwen2_5_vl'
     samples = [json.loads(l) for l in (out / 'samples.jsonl').read_text().splitlines()]

@@ -10,8 +10,8 @@ import pytest
 
 pytest.importorskip('panda3d'); pytest.importorskip('trimesh')
 from route2step.data import load_split, read_fgr2r, join_annotations
-from route2step.embedded import EmbeddedEnv
-from route2step.worlds import read_steps, SPLITS
+from route2step.world.embedded import EmbeddedEnv
+from route2step.world.worlds import read_steps, SPLITS
 
 EXE = str(Path(sys.executable).with_name('route2step'))
 

@@ -14,32 +14,38 @@ import sys
 from pathlib import Path
 
 
-def module_imports(path: Path, package: str) -> dict:
-    "{'top': {module}, 'inner': {module: count}, 'private': [(module, name)]} of one module file."
+def module_imports(path: Path, package: str, name: str, known: set[str]) -> dict:
+    """{'top': {module}, 'inner': {module: count}, 'private': [(module, name)]} of module `name` (dotted, below the
+    package: 'world.sim') read from `path`; relative imports are resolved against its package, and `from pkg import
+    mod` counts as an import of module `pkg.mod`."""
     tree = ast.parse(path.read_text(encoding='utf-8'))
     top, inner, private = set(), {}, []
     def targets(node):
+        "[(module, imported name or None)] of one import statement, modules of this package only."
         if isinstance(node, ast.ImportFrom):
-            if node.level:                                  # from .x import y
-                mods = [node.module] if node.module else [a.name for a in node.names]
+            if node.level:
+                base = name.split('.')[:-node.level] if path.name != '__init__.py' else name.split('.')[:len(name.split('.')) - node.level + 1]
+                mod = '.'.join(base + ([node.module] if node.module else []))
             elif node.module and (node.module == package or node.module.startswith(package + '.')):
-                rest = node.module[len(package) + 1:]
-                mods = [rest] if rest else [a.name for a in node.names]
-            else: return [], []
-            names = [a.name for a in node.names] if (node.module and (node.level or node.module != package)) else []
-            return [m.split('.')[0] for m in mods if m], names
+                mod = node.module[len(package) + 1:]
+            else: return []
+            out = []
+            for a in node.names:
+                sub = f"{mod}.{a.name}" if mod else a.name
+                if sub in known: out.append((sub, None))
+                elif mod in known: out.append((mod, a.name))
+            return out
         if isinstance(node, ast.Import):
-            return [a.name.split('.')[1] for a in node.names if a.name.startswith(package + '.')], []
-        return [], []
+            return [(a.name[len(package) + 1:], None) for a in node.names if a.name[len(package) + 1:] in known]
+        return []
     for node in ast.walk(tree):
-        mods, names = targets(node)
-        if not mods: continue
+        hits = targets(node)
+        if not hits: continue
         at_top = node in tree.body
-        for m in mods:
+        for m in dict.fromkeys(m for m, _ in hits):       # one import statement counts once per module it reads
             if at_top: top.add(m)
             else: inner[m] = inner.get(m, 0) + 1
-        for n in names:
-            if n.startswith('_') and not n.startswith('__'): private.append((mods[0], n))
+        private += [(m, n) for m, n in hits if n and n.startswith('_') and not n.startswith('__')]
     return {'top': top, 'inner': inner, 'private': private}
 
 
@@ -67,10 +73,10 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def module_map(pkg: Path) -> dict:
     package = pkg.name
     mods = {}
-    for f in sorted(pkg.rglob('*.py')):
-        if f.name in ('__init__.py', '_modidx.py'): continue
-        name = str(f.relative_to(pkg).with_suffix('')).replace('/', '.')
-        imp = module_imports(f, package)
+    files = {str(f.relative_to(pkg).with_suffix('')).replace('/', '.'): f for f in sorted(pkg.rglob('*.py'))
+             if f.name not in ('__init__.py', '_modidx.py') and '__pycache__' not in f.parts}
+    for name, f in files.items():
+        imp = module_imports(f, package, name, set(files))
         mods[name] = {'lines': len(f.read_text(encoding='utf-8').splitlines()), 'imports_top': sorted(imp['top'] - {name}),
                       'imports_inner': {k: v for k, v in sorted(imp['inner'].items()) if k != name},
                       'private_imports': [f"{m}.{n}" for m, n in imp['private']]}
@@ -90,9 +96,9 @@ def main(argv=None) -> int:
     if not pkg.is_dir(): print(f"{pkg}: no package folder", file=sys.stderr); return 2
     m = module_map(pkg)
     if as_json: print(json.dumps(m, indent=1)); return 0
-    print(f"{'module':<14} {'lines':>6}  {'top':>4} {'inner':>6}  private imports")
+    print(f"{'module':<22} {'lines':>6}  {'top':>4} {'inner':>6}  private imports")
     for name, d in m['modules'].items():
-        print(f"{name:<14} {d['lines']:>6}  {len(d['imports_top']):>4} {sum(d['imports_inner'].values()):>6}  {', '.join(d['private_imports'])}")
+        print(f"{name:<22} {d['lines']:>6}  {len(d['imports_top']):>4} {sum(d['imports_inner'].values()):>6}  {', '.join(d['private_imports'])}")
     t = m['totals']
     print(f"\n{t['modules']} modules, {t['lines']} lines; imports between modules: {t['cross_module_imports_top']} at the top, "
           f"{t['cross_module_imports_inner']} inside functions; {t['private_imports']} private names imported across modules")

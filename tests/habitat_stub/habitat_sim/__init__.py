@@ -1,4 +1,4 @@
-"""Test stand-in for the parts of habitat-sim's API that route2step.habitat uses (see ../README.md)."""
+"""Test stand-in for the parts of habitat-sim's API that route2step.world.habitat uses (see ../README.md)."""
 from __future__ import annotations
 
 import math
@@ -7,8 +7,8 @@ from enum import Enum
 import numpy as np
 
 from route2step.core import Pose, heading_from_quaternion, quaternion_from_heading
-from route2step.embedded import EmbeddedEnv
-from route2step import navgrid as ng
+from route2step.world.embedded import EmbeddedEnv
+from route2step.world import navgrid as ng
 
 from . import agent, errors, nav, utils  # noqa: F401  (hs.agent.*, hs.errors.*, hs.nav.*, habitat_sim.utils.common)
 from .utils.common import quat_from_coeffs  # noqa: F401

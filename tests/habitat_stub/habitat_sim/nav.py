@@ -9,7 +9,7 @@ class GreedyGeodesicFollower:
 
     def next_action_along(self, goal_pos):
         import math
-        from route2step import navgrid as ng
+        from route2step.world import navgrid as ng
         from habitat_sim.errors import GreedyFollowerError
         e = self.pathfinder._sim._env
         # like habitat-sim's planner, which returns GreedyFollowerCodes.ERROR when it finds no path
