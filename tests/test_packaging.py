@@ -14,8 +14,8 @@ HEAVY = ('torch', 'transformers', 'peft', 'open_clip', 'panda3d', 'trimesh', 'em
 def test_importing_every_module_loads_no_heavy_dependency():
     code = textwrap.dedent(f"""
         import importlib, pkgutil, sys, route2step
-        for m in pkgutil.iter_modules(route2step.__path__):
-            importlib.import_module('route2step.' + m.name)
+        for m in pkgutil.walk_packages(route2step.__path__, 'route2step.'):     # the subpackages' modules too
+            importlib.import_module(m.name)
         print(','.join(sorted(h for h in {HEAVY!r} if h in sys.modules)))
     """)
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True).stdout.strip()

@@ -123,12 +123,21 @@ def profile_stages(root, cfg: Profile) -> Pipeline:
             except FileNotFoundError as e: notes.append(f"perturb: skipped, and with it the MIA probe notebook ({e})")
             else: stage('perturb', lambda f: st.run_perturb(root, cfg, split='val_unseen', progress=False), 'perturb', '--split', 'val_unseen',
                         alone=True, outputs=queries())
+    def missing(ds):
+        "Why the val_unseen files of dataset `ds` are not there (None when they are)."
+        try: split_files(root, cfg, 'val_unseen', ds); annotation_file(root, cfg, 'val_unseen', ds)
+        except FileNotFoundError as e: return f"{ds}: its probe queries and evaluation skipped, and with them its table rows ({e})"
+    def once_there(ds, run):
+        "`run`, once the files of `ds` are there (an embedded world writes its own in the world stage), else say why not."
+        def go(f):
+            if why := missing(ds): print(why, flush=True); return None
+            return run(f)
+        return go
     extra = []                                            # datasets after R2R the profile reports (RxR-CE), where their files are
     for ds in profile_datasets(cfg)[1:] if variants else []:
-        try: split_files(root, cfg, 'val_unseen', ds); annotation_file(root, cfg, 'val_unseen', ds)
-        except FileNotFoundError as e: notes.append(f"{ds}: its probe queries and evaluation skipped, and with them its table rows ({e})"); continue
+        if not has_world and (why := missing(ds)): notes.append(why); continue
         extra.append(ds)
-        stage(f'perturb {ds}', lambda f, ds=ds: st.run_perturb(root, cfg, split='val_unseen', dataset=ds, progress=False),
+        stage(f'perturb {ds}', once_there(ds, lambda f, ds=ds: st.run_perturb(root, cfg, split='val_unseen', dataset=ds, progress=False)),
               'perturb', '--split', 'val_unseen', '--dataset', ds, after=declared(['world']), alone=True, outputs=queries(ds))
     if has_world:
         stage('encoder', lambda f: st.run_encoder(root, cfg, force=f), 'encoder', 'train', after=['world'], forcible=True,
@@ -154,7 +163,7 @@ def profile_stages(root, cfg: Profile) -> Pipeline:
         stage('transfer', lambda f: st.run_transfer(root, cfg, progress=False), 'transfer', after=trained + corrections, alone=True,
               outputs=transferred)
         for ds in extra:
-            stage(f'evaluate {ds}', lambda f, ds=ds: st.run_evaluate(root, cfg, dataset=ds, progress=False), 'evaluate', '--dataset', ds,
+            stage(f'evaluate {ds}', once_there(ds, lambda f, ds=ds: st.run_evaluate(root, cfg, dataset=ds, progress=False)), 'evaluate', '--dataset', ds,
                   after=trained + corrections, alone=True, outputs=[records_path(root, cfg, n, dataset=ds) for n in names])
         stage('report', lambda f: st.run_report(root, cfg, progress=False), 'report', after=['evaluate', 'transfer'], alone=True,
               outputs=[L.report])

@@ -25,7 +25,7 @@ __all__ = ['TURN_WORDS', 'EXIT_WORDS', 'ENTER_WORDS', 'FROM_TO_WORDS', 'WALK_WOR
            'STOP_LM_WORDS', 'STOP_ROOM_WORDS', 'WORLD_PRESETS', 'SPLITS', 'RXR_WORLD_LANGUAGES',
            'RXR_WORLD_GT_TURN_DEG', 'Route', 'landmark_goal', 'sample_route', 'field_value_at', 'RouteEvents',
            'route_events', 'segment_route', 'describe_segment', 'describe_route', 'tokens', 'reference_viewpoints',
-           'WorldPreset', 'house_plan', 'generator_version', 'rxr_records', 'build_world', 'read_steps']
+           'WorldPreset', 'house_plan', 'code_syntax', 'generator_version', 'rxr_records', 'build_world', 'read_steps']
 
 # %% ../../nbs/15_worlds.ipynb #d8df4319
 @dataclass
@@ -294,11 +294,22 @@ def _house_routes(house: House, g: ng.NavGrid, scene_id: str, split: str, n: int
                     'stairs': ev.stairs is not None})
     return out
 
+def code_syntax(source: str) -> str:
+    "Python `source` as its syntax tree without import statements: what a comment, the layout or a moved import leave alone."
+    import ast
+    class NoImports(ast.NodeTransformer):
+        def visit_Import(self, node): return None
+        visit_ImportFrom = visit_Import
+    return ast.dump(NoImports().visit(ast.parse(source)))
+
 def generator_version() -> str:
-    "A digest of the code that generates worlds: a world (or a cached house) made by other code is rebuilt."
+    """A digest of the code that generates worlds: a world (or a cached house) made by other code is rebuilt. It hashes
+    the code's syntax (`code_syntax`), so comments, layout and a move of the modules to another package (which
+    rewrites their imports) keep the worlds already built."""
     import hashlib, route2step.world.houses, route2step.world.worlds, route2step.world.navgrid
     h = hashlib.sha256()
-    for m in (route2step.world.houses, route2step.world.worlds, route2step.world.navgrid): h.update(Path(m.__file__).read_bytes())
+    for m in (route2step.world.houses, route2step.world.worlds, route2step.world.navgrid):
+        h.update(code_syntax(Path(m.__file__).read_text(encoding='utf-8')).encode())
     return h.hexdigest()[:16]
 
 RXR_WORLD_LANGUAGES = ('en-US', 'en-IN', 'hi-IN')   # cycled over the episodes (the text stays English; the tag is what the subset reads)
