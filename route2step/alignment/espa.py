@@ -20,7 +20,8 @@ from .steps import INTENTS
 __all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'profile_espa_config', 'motion_vectors',
            'action_cost', 'semantic_cost', 'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans',
            'stair_blocks', 'ESPAResult', 'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many',
-           'alignment_quality', 'AlignmentRecord', 'read_alignments', 'trajectory_frames', 'espa_split']
+           'alignment_quality', 'pooled_quality', 'AlignmentRecord', 'read_alignments', 'trajectory_frames',
+           'espa_split']
 
 # %% ../../nbs/23_espa.ipynb #22af39ba
 ESPA_VERSION = '1.1'   # 1.1: under stair anchoring the stored cost is the one the DP minimised (block duration targets)
@@ -346,6 +347,14 @@ def alignment_quality(pred: Alignment, true: Alignment, tol: int = 2) -> dict:
     e = np.abs(np.array(pred.boundaries[1:-1]) - np.array(true.boundaries[1:-1]))
     return {'boundary_error': float(e.mean()) if len(e) else 0.0, 'within_tol': float((e <= tol).mean()) if len(e) else 1.0,
             'n_boundaries': int(len(e)), 'frame_accuracy': float(np.mean(pred.active_indices() == true.active_indices()))}
+
+# %% ../../nbs/23_espa.ipynb #0e012e7a
+def pooled_quality(qualities: Sequence[dict]) -> dict:
+    "`alignment_quality` of many instructions pooled (see above), with the number of boundaries."
+    b = sum(q['n_boundaries'] for q in qualities)
+    return {'boundary_error_frames': sum(q['boundary_error'] * q['n_boundaries'] for q in qualities) / max(b, 1),
+            'within_2_frames': sum(q['within_tol'] * q['n_boundaries'] for q in qualities) / max(b, 1),
+            'frame_step_accuracy': float(np.mean([q['frame_accuracy'] for q in qualities])), 'boundaries': b}
 
 # %% ../../nbs/23_espa.ipynb #e7d1547c
 @dataclass

@@ -16,7 +16,8 @@ from ..world.navgrid import require
 
 # %% auto #0
 __all__ = ['STOP_TOKEN', 'RECOVERING', 'SentenceEncoder', 'MiniLMEncoder', 'parse_prediction', 'match_step', 'ProbeQuery',
-           'strict_accuracy', 'oracle_predictor', 'first_step_predictor', 'dropout_predictor', 'recovering_oracle']
+           'strict_accuracy', 'oracle_predictor', 'first_step_predictor', 'dropout_predictor', 'recovering_oracle',
+           'on_path_histories', 'deviated_histories']
 
 # %% ../../nbs/26_probe.ipynb #d2dcfd47
 class SentenceEncoder(Protocol):
@@ -102,3 +103,21 @@ def dropout_predictor(p: float = 0.3, seed: int = 0) -> Callable[[ProbeQuery], s
 
 def recovering_oracle(q: ProbeQuery) -> str:
     return oracle_predictor(q) if q.label == 'STOP' else f"{RECOVERING} {q.sub_instructions[q.label]}"
+
+# %% ../../nbs/26_probe.ipynb #d57ddae9
+def on_path_histories(split, truth: dict, render, *, stride: int, max_episodes: int | None = None):
+    "The on-path histories of `split`'s episodes with true steps in `truth` (see above)."
+    for e in [e for e in split.episodes if e.episode_id in truth][:max_episodes]:
+        tr, al = split.trajectories[e.episode_id], truth[e.episode_id]
+        frames = [render(e.scene_id, tr.pose(t)) for t in range(tr.T)]
+        for t in range(0, tr.T, stride):
+            yield e.instruction_text, frames[:t + 1], ProbeQuery(list(al.sub_instructions), al.active_index(t), 'on-path')
+
+def deviated_histories(split, episodes: dict, offpath, render, *, stride: int):
+    "The off-path histories of `perturb`'s queries `offpath` over `split` (`episodes`: by id; see above)."
+    for q in offpath:
+        e, tr = episodes[q.episode_id], split.trajectories[q.episode_id]
+        prefix = [render(e.scene_id, tr.pose(t)) for t in range(q.start_frame)]
+        frames = [render(e.scene_id, p) for p in q.poses]
+        for j in range(0, len(frames), stride):
+            yield e.instruction_text, prefix + frames[:j + 1], ProbeQuery(q.sub_instructions, q.active_index, q.kind)
