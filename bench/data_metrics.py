@@ -9,7 +9,8 @@ import numpy as np
 
 from route2step.data import load_split
 from route2step.metrics import dtw_distance, episode_metrics
-from route2step.results import RecordStore, find_repo_root, write_bench
+from route2step.results import RecordStore
+from route2step.provenance import find_repo_root, write_bench
 
 ROOT = find_repo_root(Path(__file__).parent)
 SHARED = Path(os.environ.get('ROUTE2STEP_CONFORMANCE_DATA') or ROOT.parent / 'shared' / 'data')

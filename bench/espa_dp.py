@@ -19,7 +19,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'tests'))
 from espa_reference import reference_dp
 from route2step.alignment.espa import dp_backend, dp_segments, dp_segments_batch
-from route2step.results import write_bench
+from route2step.provenance import write_bench
 
 
 def timed(fn, min_time=0.5, max_reps=100_000):

@@ -14,7 +14,7 @@ from pathlib import Path
 from route2step.data import load_split
 from route2step.world.embedded import EmbeddedEnv
 from route2step.navigation.evaluate import evaluate
-from route2step.results import find_repo_root, write_bench
+from route2step.provenance import find_repo_root, write_bench
 from route2step.navigation.variants import pick_episodes
 from route2step.world.worlds import build_world
 

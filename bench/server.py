@@ -160,7 +160,7 @@ if __name__ == '__main__':
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument('--robots', type=int, nargs='+', default=[1, 4]); ap.add_argument('--seconds', type=float, default=60)
     args = ap.parse_args()
-    from route2step.results import find_repo_root, write_bench
+    from route2step.provenance import find_repo_root, write_bench
     from route2step.world.worlds import build_world
     root = find_repo_root(Path(__file__).parent)
     world = root / 'runs' / 'embedded' / 'world'

@@ -17,7 +17,7 @@ import torch
 
 from route2step.data import load_split
 from route2step.modules.models import build_tiny, vision_tower
-from route2step.results import find_repo_root, write_bench
+from route2step.provenance import find_repo_root, write_bench
 from route2step.world.render import FrameSource
 from route2step.modules.sft import TrainConfig, expert_samples, train_sft, cache_sample_features
 from route2step.modules.vision import FeatureStore

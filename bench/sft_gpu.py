@@ -19,7 +19,7 @@ if not torch.cuda.is_available():
     sys.exit(0)
 import numpy as np
 from transformers import Qwen2_5_VLConfig, Qwen2_5_VLForConditionalGeneration, Qwen2VLImageProcessor
-from route2step.results import write_bench
+from route2step.provenance import write_bench
 from route2step.modules.sft import freeze_vision
 
 torch.manual_seed(0)

@@ -20,7 +20,7 @@ from route2step.data import load_split
 from route2step.world.embedded import EmbeddedEnv
 from route2step.world.houses import generate_house, write_house
 from route2step.world import navgrid as ng
-from route2step.results import find_repo_root, write_bench
+from route2step.provenance import find_repo_root, write_bench
 from route2step.world.worlds import build_world, SPLITS
 
 ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -25,7 +25,7 @@ __all__ = ['repo_and_profile', 'parse_shard', 'parse_metadata', 'cmd_stats', 'cm
 # %% ../nbs/90_cli.ipynb #371cc31f
 def repo_and_profile(args):
     "The repository root (else the working folder) and the checked profile `--profile` names."
-    from route2step.results import find_repo_root
+    from route2step.provenance import find_repo_root
     from route2step.pipeline.profile import load_profile
     root = find_repo_root() or Path.cwd()
     return root, load_profile(args.profile, root)
@@ -79,7 +79,7 @@ def cmd_profile_check(args) -> int:
     return 1 if any(res.values()) else 0
 
 def cmd_world(args) -> int:
-    from route2step.results import find_repo_root
+    from route2step.provenance import find_repo_root
     from route2step.pipeline.profile import load_profile
     root = find_repo_root() or Path.cwd()
     stages.run_world(root, load_profile(args.profile, root) if args.profile else None, preset=args.preset, seed=args.seed,
@@ -144,7 +144,7 @@ def cmd_trials(args) -> int:
     return 0
 
 def cmd_reproduce(args) -> int:
-    from route2step.results import find_repo_root
+    from route2step.provenance import find_repo_root
     from route2step.pipeline.profile import load_profile
     from route2step.pipeline.reproduce import reproduce
     root = find_repo_root()

@@ -7,9 +7,15 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+import os
+import re
+from typing import Any, Mapping
+
+from .provenance import find_repo_root
 
 # %% auto #0
-__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout']
+__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'expand_env', 'config_dir',
+           'available_profiles', 'read_profile']
 
 # %% ../nbs/09_layout.ipynb #cd457f83
 def under(root, p) -> Path:
@@ -105,3 +111,45 @@ def run_layout(root, cfg: dict) -> RunLayout:
     enc = ((cfg.get('espa') or {}).get('encoder') or {}).get('out')
     return RunLayout(run=under(root, cfg['run_dir']), results=under(root, cfg['results_dir']) if cfg.get('results_dir') else None,
                      world=world_dir(root, cfg), encoder=under(root, enc) if enc else None)
+
+# %% ../nbs/09_layout.ipynb #6effe657
+_ENV_RE = re.compile(r'\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-([^}]*))?\}')
+
+def expand_env(value: Any) -> Any:
+    "Expand `${NAME}` / `${NAME:-default}` in every string of a nested value."
+    if isinstance(value, str):
+        def sub(m):
+            v = os.environ.get(m.group(1))
+            if v is None or v == '':
+                if m.group(2) is None: raise KeyError(f"environment variable {m.group(1)} is not set and has no default")
+                return m.group(2)
+            return v
+        return _ENV_RE.sub(sub, value)
+    if isinstance(value, Mapping): return {k: expand_env(v) for k, v in value.items()}
+    if isinstance(value, list): return [expand_env(v) for v in value]
+    return value
+
+def config_dir(root: str | os.PathLike | None = None) -> Path:
+    "The `configs/` directory of the repository (found from `root` or the working directory)."
+    r = Path(root) if root else find_repo_root()
+    if r is None or not (Path(r) / 'configs').is_dir():
+        raise FileNotFoundError("no configs/ directory found: run from the route2step repository or pass its root")
+    return Path(r) / 'configs'
+
+def available_profiles(root=None) -> list[str]:
+    return sorted(p.stem for p in config_dir(root).glob('*.yaml'))
+
+def read_profile(name_or_path: str | os.PathLike, root: str | os.PathLike | None = None) -> dict:
+    "Load a run profile by name (`configs/<name>.yaml`) or path, with environment variables expanded."
+    import yaml
+    p = Path(name_or_path)
+    if p.suffix not in ('.yaml', '.yml'):
+        p = config_dir(root) / f"{name_or_path}.yaml"
+        if not p.exists(): raise ValueError(f"unknown profile {str(name_or_path)!r}; available: {', '.join(available_profiles(root))}")
+    elif not p.exists(): raise FileNotFoundError(f"profile file {p} does not exist")
+    try: cfg = yaml.safe_load(p.read_text(encoding='utf-8'))
+    except yaml.YAMLError as e: raise ValueError(f"{p}: malformed YAML: {e}") from None
+    if not isinstance(cfg, dict) or 'profile' not in cfg: raise ValueError(f"{p}: a profile must be a mapping with a 'profile' field")
+    cfg = expand_env(cfg)
+    cfg['_path'] = str(p)
+    return cfg

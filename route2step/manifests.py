@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from .results import sha256_file, find_repo_root
+from .provenance import sha256_file, find_repo_root
 
 # %% auto #0
 __all__ = ['MANIFEST_KINDS', 'ManifestError', 'ExpectedFile', 'ExpectedGlob', 'Manifest', 'load_manifest', 'manifests_dir',

@@ -13,7 +13,7 @@ from typing import Mapping, Sequence
 import pandas as pd
 
 from .core import atomic_write
-from .results import write_provenance
+from .provenance import write_provenance
 
 # %% auto #0
 __all__ = ['dataframe_to_markdown', 'write_table', 'write_figure']

@@ -8,7 +8,7 @@ import pytest
 from route2step.core import MOVE_FORWARD, STOP, Alignment, heading_from_quaternion, semantic_waypoints
 from route2step.data import (join_annotations, load_split, read_episodes, read_fgr2r, read_gt, reconstruct_trajectory,
                              write_episodes, write_gt, read_json)
-from route2step.results import sha256_file
+from route2step.provenance import sha256_file
 
 
 @pytest.fixture(scope='module')

@@ -36,7 +36,7 @@ def main(argv=None) -> int:
         os.chmod(tmp, 0o644); os.replace(tmp, out)
     finally:
         if os.path.exists(tmp): os.unlink(tmp)
-    from route2step.results import write_provenance
+    from route2step.provenance import write_provenance
     write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height},
                      source='tools/screenshot_report.py', notes='headless Chromium screenshot of the run report page')
     print(out)

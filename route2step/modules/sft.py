@@ -597,7 +597,7 @@ def training_data_key(root, cfg: dict, alignment: str, tower: bool = False) -> d
     """What the training data came from: the world's generator, or the train split's and its alignments' contents;
     with rxr in the profile's datasets, also RxR's train episodes, gt and Landmark-RxR annotations."""
     from route2step.alignment.sources import split_files, espa_alignments_path
-    from route2step.results import sha256_file
+    from route2step.provenance import sha256_file
     w = cfg.get('world')
     if tower:
         v = run_layout(root, cfg).vision / 'vision.json'

@@ -151,7 +151,7 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     done = P.rollouts / 'supervision_account.json'
     mag = P.models / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
-    from route2step.results import sha256_file
+    from route2step.provenance import sha256_file
     # what made the data: the settings, the MAG weights themselves (not where the repository happens to live) and the
     # record format (2: rollouts record who acted, D_A is the executed recovery, each rollout its own seed)
     key = {'episodes': V['rollout_episodes'], 'rollouts': V['rollouts'], 'mag_sha256': sha256_file(mag / 'model.safetensors')[:16],

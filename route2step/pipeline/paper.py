@@ -32,7 +32,7 @@ class PaperRun:
 def paper_run(profile: str, repo_root=None, notebook: str | None = None) -> PaperRun:
     "The `PaperRun` of paper notebook `notebook` (its name, as in nbs/paper/<notebook>.ipynb) on `profile`."
     from route2step.pipeline.profile import load_profile
-    from route2step.results import find_repo_root
+    from route2step.provenance import find_repo_root
     root = Path(repo_root) if repo_root else find_repo_root()
     source = ''
     if notebook is not None:

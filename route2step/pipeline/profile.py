@@ -13,7 +13,7 @@ from functools import lru_cache
 from typing import Any, Literal, Optional
 
 from ..layout import world_settings
-from .. import results
+from .. import layout
 
 # %% auto #0
 __all__ = ['OPTION_FIELDS', 'MODULES', 'PHRASES', 'ProfileError', 'need_pydantic', 'annotation_of', 'dataclass_fields',
@@ -317,9 +317,9 @@ def resolved_profile(cfg: dict) -> dict:
     return typed_profile(cfg).model_dump(mode='json')
 
 def load_profile(name_or_path, root=None) -> Profile:
-    """`results.load_profile` (a profile by name or path, environment variables expanded), checked against the schema:
+    """`layout.read_profile` (a profile by name or path, environment variables expanded), checked against the schema:
     what every command and paper notebook reads a profile with."""
-    cfg = results.load_profile(name_or_path, root)
+    cfg = layout.read_profile(name_or_path, root)
     return check_profile(cfg, where=cfg['_path'])
 
 # %% ../../nbs/08_profile.ipynb #d5238ea7
@@ -332,7 +332,8 @@ def show_profile(name, root=None) -> str:
 
 def check_profiles(root=None, names: list[str] | None = None) -> dict[str, str | None]:
     "{profile file: None when it passes, else the problems} of the profiles `names` (default: every one in configs/)."
-    from route2step.results import available_profiles, find_repo_root
+    from route2step.layout import available_profiles
+    from route2step.provenance import find_repo_root
     root = root or find_repo_root()
     out = {}
     for name in names or available_profiles(root):

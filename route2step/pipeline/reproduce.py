@@ -45,7 +45,7 @@ def paper_notebooks(root, names: Sequence[str] | None = None) -> list[Path]:
 
 def profile_parameter(cfg: dict, root) -> str:
     "What a notebook's `profile` parameter gets: the profile's name when it is `configs/<name>.yaml`, else its file's path."
-    from route2step.results import config_dir
+    from route2step.layout import config_dir
     p = Path(cfg['_path']).resolve()
     return cfg['profile'] if p == (config_dir(root) / f"{cfg['profile']}.yaml").resolve() else str(p)
 
@@ -382,7 +382,8 @@ def file_states(d, skip: Sequence[str] = ()) -> dict[Path, tuple[int, int]]:
 def notebook_key(root, cfg: dict, nb, params: dict) -> str:
     "The hash of everything a paper notebook's outputs depend on (see above)."
     import hashlib
-    from route2step.results import package_versions, expand_env
+    from route2step.provenance import package_versions
+    from route2step.layout import expand_env
     root = Path(root)
     h = hashlib.sha256()
     def add(x): h.update(json.dumps(x, sort_keys=True, default=str).encode()); h.update(b'\0')
@@ -403,14 +404,14 @@ def notebook_key(root, cfg: dict, nb, params: dict) -> str:
 
 def write_stamp(stamp, key: str, root, outputs: Sequence[Path]) -> None:
     "Record that a notebook ran with `key` and wrote `outputs` (their hashes)."
-    from route2step.results import sha256_file
+    from route2step.provenance import sha256_file
     root = Path(root)
     Path(stamp).write_text(json.dumps({'key': key, 'outputs': {str(p.relative_to(root)) if p.is_relative_to(root) else str(p): sha256_file(p)
                                                                for p in sorted(outputs) if p.exists()}}, indent=1))
 
 def stamp_holds(stamp, key: str, root) -> bool:
     "The notebook ran with this key and every output it wrote is still there, unchanged."
-    from route2step.results import sha256_file
+    from route2step.provenance import sha256_file
     try: s = json.loads(Path(stamp).read_text())
     except (FileNotFoundError, json.JSONDecodeError): return False
     if s.get('key') != key or not s.get('outputs'): return False
@@ -488,7 +489,7 @@ def record_reproduce(root, cfg: dict, timings: dict, total: float, fresh: bool =
     """Write the wall time of every stage and notebook of this run and its peak memory: to `<results_dir>/bench/reproduce.json`
     for a run that started without the profile's run folder (every stage computed), else to `reproduce_rerun.json`."""
     import resource
-    from route2step.results import write_bench
+    from route2step.provenance import write_bench
     largest = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
     mem = {'peak_rss_mib': round(max(largest, tree_peak_mib or 0), 1), 'largest_process_rss_mib': round(largest, 1)}
     if tree_peak_mib: mem['peak_rss_note'] = 'peak of every process of the run together (sampled each second), side-by-side stages included'
