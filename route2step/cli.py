@@ -54,11 +54,9 @@ def cmd_stats(args) -> int:
     return 0
 
 def cmd_metrics(args) -> int:
-    from route2step.metrics import records_table
+    from route2step.metrics import NoRecords, records_table
     try: out = records_table(args.results, by=args.by, metrics=args.metric, ci=args.ci)
-    except ValueError as e:
-        if str(e).endswith(': no records'): print(e, file=sys.stderr); return 1
-        raise
+    except NoRecords as e: print(e, file=sys.stderr); return 1
     print(out.to_json(orient='records', indent=1) if args.json else out.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     return 0
 

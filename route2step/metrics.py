@@ -17,7 +17,7 @@ from .core import SUCCESS_DISTANCE_M, FORWARD_STEP_M, succeeded
 # %% auto #0
 __all__ = ['METRIC_NAMES', 'PERCENT_METRICS', 'path_length', 'resample_path', 'drop_repeats', 'dtw_distance', 'ndtw',
            'vlnce_ndtw', 'resampled_ndtw', 'episode_metrics', 'bootstrap_ci', 'aggregate', 'paired_success',
-           'records_table']
+           'NoRecords', 'records_table']
 
 # %% ../nbs/02_metrics.ipynb #28d28b0b
 def _points(x, name='positions') -> np.ndarray:
@@ -174,6 +174,9 @@ def paired_success(run_a: Mapping[str, float], run_b: Mapping[str, float], subse
     return c
 
 # %% ../nbs/02_metrics.ipynb #71fb074c
+class NoRecords(ValueError):
+    "A records file that holds no record (the message names it)."
+
 def records_table(paths: Sequence, *, by: Sequence[str] | None = None, metrics: Sequence[str] | None = None, ci: bool = False) -> pd.DataFrame:
     "One aggregated row per records file, or per group of `by` in it; a file without records is an error naming it."
     from pathlib import Path
@@ -181,7 +184,7 @@ def records_table(paths: Sequence, *, by: Sequence[str] | None = None, metrics: 
     rows = []
     for path in paths:
         recs = [{**{k: v for k, v in r.items() if k != 'metrics'}, **(r.get('metrics') or {})} for r in read_records(path)]
-        if not recs: raise ValueError(f"{path}: no records")
+        if not recs: raise NoRecords(f"{path}: no records")
         df = pd.DataFrame(recs)
         groups = df.groupby(list(by), sort=True) if by else [(Path(path).name, df)]
         for name, g in groups:
