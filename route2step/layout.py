@@ -14,8 +14,8 @@ from typing import Any, Mapping
 from .provenance import find_repo_root
 
 # %% auto #0
-__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'expand_env', 'config_dir',
-           'available_profiles', 'read_profile']
+__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'profile_path', 'profile_settings',
+           'expand_env', 'config_dir', 'available_profiles', 'read_profile']
 
 # %% ../nbs/09_layout.ipynb #cd457f83
 def under(root, p) -> Path:
@@ -97,7 +97,7 @@ def world_settings(cfg: dict) -> dict | None:
     "The profile's `world` section ({preset, seed, out}, defaults filled in), or None when the profile has no embedded world."
     w = cfg.get('world')
     if not w: return None
-    return {'preset': w.get('preset') or cfg.get('profile'), 'seed': int(w.get('seed', 0)), 'out': w.get('out') or f"runs/{cfg['profile']}/world"}
+    return {'preset': w.get('preset') or cfg.get('profile'), 'seed': int(w.get('seed') or 0), 'out': w.get('out') or f"runs/{cfg['profile']}/world"}
 
 def world_dir(root, cfg: dict) -> Path | None:
     "The profile's embedded world folder (`world.out`, left out: `runs/<profile>/world`) under `root`, or None without a world."
@@ -111,6 +111,25 @@ def run_layout(root, cfg: dict) -> RunLayout:
     enc = ((cfg.get('espa') or {}).get('encoder') or {}).get('out')
     return RunLayout(run=under(root, cfg['run_dir']), results=under(root, cfg['results_dir']) if cfg.get('results_dir') else None,
                      world=world_dir(root, cfg), encoder=under(root, enc) if enc else None)
+
+def profile_path(root, cfg, field: str, value, what: str) -> Path:
+    """The path profile field `field` (its dotted path) names, under `root`; when nothing is there, a FileNotFoundError
+    that names the profile file, the field, the path and `what` should be there."""
+    p = under(root, value)
+    if not p.exists():
+        where = cfg.get('_path') or cfg.get('profile') or 'profile'
+        raise FileNotFoundError(f"{where}: {field}: {p} does not exist ({what})")
+    return p
+
+def profile_settings(cfg):
+    """The typed settings of a checked profile (`pipeline.profile.Profile.settings`, every default filled in): what the
+    modules read a setting from. A plain mapping is refused, naming how to check it."""
+    s = getattr(cfg, 'settings', None)
+    if s is None:
+        where = (cfg.get('_path') or cfg.get('profile') or 'profile') if isinstance(cfg, dict) else type(cfg).__name__
+        raise TypeError(f"{where}: a plain mapping, not a checked profile; read a profile with "
+                        "route2step.pipeline.profile.load_profile, or check a mapping with as_profile / profile_from")
+    return s
 
 # %% ../nbs/09_layout.ipynb #6effe657
 _ENV_RE = re.compile(r'\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-([^}]*))?\}')

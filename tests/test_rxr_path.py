@@ -15,6 +15,7 @@ pytest.importorskip('panda3d'); pytest.importorskip('trimesh')
 from route2step.core import STOP
 from route2step.data import RXR_ENGLISH, read_episodes
 from route2step.navigation.evaluate import ForwardAgent, evaluate
+from route2step.pipeline.profile import load_profile
 from route2step.alignment.sources import (env_factory, load_profile_split, probe_queries_path, probe_truth_counts, profile_datasets,
                                 split_files)
 from route2step.world.worlds import build_world, read_steps
@@ -32,7 +33,7 @@ def prof(tmp_path_factory):
            'variants': {'eval_episodes': 2, 'max_steps': 200, 'workers': 1}}
     p = d / 'rxr_test.yaml'
     p.write_text(yaml.safe_dump(cfg))
-    return d, {**cfg, '_path': str(p)}
+    return d, load_profile(p)                      # the checked profile the modules read their settings from
 
 
 class TrajectoryReplay:

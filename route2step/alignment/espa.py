@@ -46,8 +46,10 @@ class ESPAConfig:
         if self.max_len_factor < 1: raise ValueError("max_len_factor must be at least 1 (segments of length T/n must stay feasible)")
 
 def profile_espa_config(cfg: dict) -> ESPAConfig:
-    "The `ESPAConfig` a profile runs: the defaults, overridden by the fields of its `espa:` section (`route2step espa`)."
-    return ESPAConfig(**{k: v for k, v in (cfg.get('espa') or {}).items() if k in ESPAConfig.__dataclass_fields__})
+    "The `ESPAConfig` a checked profile runs (`route2step espa`): its `espa:` section's settings, the defaults filled in."
+    from route2step.layout import profile_settings
+    E = profile_settings(cfg).espa
+    return ESPAConfig(**{k: getattr(E, k) for k in ESPAConfig.__dataclass_fields__})
 
 # %% ../../nbs/23_espa.ipynb #77663a5c
 ACTION_VECTORS = {STOP: (0.0, 0.0, 0.0), MOVE_FORWARD: (0.0, 0.0, -1.0), TURN_LEFT: (0.0, 1.0, 0.0), TURN_RIGHT: (0.0, -1.0, 0.0)}

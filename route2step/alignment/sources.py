@@ -9,7 +9,7 @@ from functools import partial
 from pathlib import Path
 from typing import Callable
 
-from ..layout import world_dir, under as _abs      # a profile's path: as it is when absolute, else under the repository
+from ..layout import world_dir, profile_settings, under as _abs      # a profile's path: as it is when absolute, else under the repository
 
 # %% auto #0
 __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'VLNCE_SLIDING',
@@ -30,9 +30,7 @@ def _where(cfg: dict) -> str: return str(cfg.get('_path') or cfg.get('profile'))
 
 def simulator(cfg: dict) -> str:
     "The profile's simulator: `embedded` (the default) or `habitat`."
-    s = cfg.get('simulator', 'embedded')
-    if s not in SIMULATORS: raise ValueError(f"{_where(cfg)}: simulator must be one of {', '.join(SIMULATORS)}, got {s!r}")
-    return s
+    return profile_settings(cfg).simulator
 
 def checked_dataset(cfg: dict, dataset: str) -> str:
     "`dataset` (one of `DATASETS`) as given; an unknown name is an error naming the profile."
@@ -41,41 +39,37 @@ def checked_dataset(cfg: dict, dataset: str) -> str:
 
 def profile_datasets(cfg: dict) -> list[str]:
     "The datasets the profile's tables report: its `datasets:` list (default `[r2r]`)."
-    ds = cfg.get('datasets', ['r2r'])
-    if not isinstance(ds, list) or not ds or ds[0] != 'r2r' or len(set(ds)) != len(ds) or not all(d in DATASETS for d in ds):
-        raise ValueError(f"{_where(cfg)}: datasets must be a list of distinct names from {', '.join(DATASETS)} starting with r2r "
-                         f"(the dataset the models train on), got {ds!r}")
-    return list(ds)
+    return list(profile_settings(cfg).datasets)
 
 def dataset_label(cfg: dict, dataset: str) -> str:
     "How tables name the dataset: the world's `R2R_embedded` / `RxR_embedded`, else `R2R-CE` / `RxR-CE`."
-    return {'r2r': 'R2R', 'rxr': 'RxR'}[checked_dataset(cfg, dataset)] + ('_embedded' if cfg.get('world') else '-CE')
+    return {'r2r': 'R2R', 'rxr': 'RxR'}[checked_dataset(cfg, dataset)] + ('_embedded' if profile_settings(cfg).world else '-CE')
 
 def gt_turn_deg(cfg: dict, dataset: str = 'r2r') -> float:
     "The turn angle of the dataset's gt actions: 30° for real RxR-CE, 15° otherwise (the world writes 15° gt)."
     from route2step.data import RXR_GT_TURN_DEG
     from route2step.core import TURN_ANGLE_DEG
-    return RXR_GT_TURN_DEG if checked_dataset(cfg, dataset) == 'rxr' and not cfg.get('world') else TURN_ANGLE_DEG
+    return RXR_GT_TURN_DEG if checked_dataset(cfg, dataset) == 'rxr' and not profile_settings(cfg).world else TURN_ANGLE_DEG
 
 def scenes_dir(root, cfg: dict) -> Path:
     "Where the scenes are: the world's `scene_datasets`, else `<data_root>/scene_datasets`."
-    w = cfg.get('world')
-    if w: return world_dir(root, cfg) / 'scene_datasets'
-    if not cfg.get('data_root'): raise ValueError(f"{_where(cfg)}: the profile has neither a 'world:' section nor a 'data_root'")
-    return _abs(root, cfg['data_root']) / 'scene_datasets'
+    S = profile_settings(cfg)
+    if S.world: return world_dir(root, cfg) / 'scene_datasets'
+    if not S.data_root: raise ValueError(f"{_where(cfg)}: the profile has neither a 'world:' section nor a 'data_root'")
+    return _abs(root, S.data_root) / 'scene_datasets'
 
 def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path, Path | None]:
     "The episodes file of `split` of `dataset` (r2r, rxr: its guide episodes) and its ground-truth file (None when there is none)."
-    rxr, w = checked_dataset(cfg, dataset) == 'rxr', cfg.get('world')
+    rxr, S = checked_dataset(cfg, dataset) == 'rxr', profile_settings(cfg)
     stem = f'{split}_guide' if rxr else split
-    if w:
+    if S.world:
         d = world_dir(root, cfg) / 'datasets' / ('RxR_embedded' if rxr else 'R2R_embedded') / split
         ep = d / f'{stem}.json.gz'
         if not ep.exists(): raise FileNotFoundError(f"{ep}: the world has no {'RxR-format ' if rxr else ''}split {split!r} (run `route2step world --profile {cfg['profile']}`)")
         gt = d / f'{stem}_gt.json.gz'
         return ep, gt if gt.exists() else None
     looked = []
-    for r in cfg.get('dataset_roots') or []:
+    for r in S.dataset_roots:
         r = _abs(root, r)
         ep = r / (RXR_CE_EPISODES if rxr else R2R_CE_EPISODES) / split / f'{stem}.json.gz'
         looked.append(str(ep))
@@ -83,7 +77,7 @@ def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path
             gt = (ep.parent if rxr else r / R2R_CE_GT / split) / f'{stem}_gt.json.gz'
             return ep, gt if gt.exists() else None
     name, man = ('RxR-CE', 'rxr_ce') if rxr else ('R2R-CE', 'r2r_ce')
-    raise FileNotFoundError(f"{_where(cfg)}: no {name} {split!r} split; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+    raise FileNotFoundError(f"{_where(cfg)}: dataset_roots: no {name} {split!r} split; looked for " + (', '.join(looked) or 'nothing (dataset_roots is empty)')
                             + f" (see data_manifests/{man}.yaml and `route2step data check --only {man}`)")
 
 def load_profile_split(root, cfg: dict, split: str, dataset: str = 'r2r'):
@@ -96,8 +90,8 @@ def load_profile_split(root, cfg: dict, split: str, dataset: str = 'r2r'):
 
 # %% ../../nbs/17_sources.ipynb #e602284e
 def alignment_source(cfg: dict, source: str | None = None) -> str:
-    s = source or (cfg.get('sft') or {}).get('alignment') or ('ground-truth' if cfg.get('world') else 'espa')
-    if s not in ('ground-truth', 'espa'): raise ValueError(f"{_where(cfg)}: sft.alignment must be 'ground-truth' or 'espa', got {s!r}")
+    s = source or profile_settings(cfg).sft.alignment
+    if s not in ('ground-truth', 'espa'): raise ValueError(f"{_where(cfg)}: the alignment source must be 'ground-truth' or 'espa', got {s!r}")
     return s
 
 def espa_alignments_path(root, cfg: dict, split: str) -> Path:
@@ -109,7 +103,7 @@ def split_alignments(root, cfg: dict, split: str, source: str | None = None, dat
     if checked_dataset(cfg, dataset) == 'rxr': return probe_truth(root, cfg, split, 'rxr')
     s = alignment_source(cfg, source)
     if s == 'ground-truth':
-        if not cfg.get('world'):
+        if not profile_settings(cfg).world:
             raise ValueError(f"{_where(cfg)}: true sub-instruction boundaries exist only in an embedded world; "
                              "a real-data profile uses sft.alignment: espa")
         from route2step.world.worlds import read_steps
@@ -124,30 +118,30 @@ def split_alignments(root, cfg: dict, split: str, source: str | None = None, dat
 def fgr2r_file(root, cfg: dict, split: str) -> Path:
     "The FG-R2R annotations of `split` under the profile's dataset roots."
     looked = []
-    for r in cfg.get('dataset_roots') or []:
+    for r in profile_settings(cfg).dataset_roots:
         for sub in ('FGR2R', 'fgr2r'):
             p = _abs(root, r) / sub / f'FGR2R_{split}.json'
             looked.append(str(p))
             if p.exists(): return p
-    raise FileNotFoundError(f"{_where(cfg)}: no FG-R2R annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+    raise FileNotFoundError(f"{_where(cfg)}: dataset_roots: no FG-R2R annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (dataset_roots is empty)')
                             + " (see data_manifests/fgr2r.yaml)")
 
 def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
     "The Landmark-RxR sub-path annotations of `split`: the world's, or the file under a dataset root's `Landmark-RxR/`."
     from route2step.catalog import split_from_name
-    if cfg.get('world'):
+    if profile_settings(cfg).world:
         p = world_dir(root, cfg) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
         if not p.exists(): raise FileNotFoundError(f"{p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
         return p
     looked = []
-    for r in cfg.get('dataset_roots') or []:
+    for r in profile_settings(cfg).dataset_roots:
         for sub in LANDMARK_RXR_DIRS:
             d = _abs(root, r) / sub
             looked.append(f"{d}/*landmark*{split}*.json[l]")
             hits = sorted(p for p in d.glob('*') if d.is_dir() and 'landmark' in p.name.lower() and split_from_name(p.name) == split
                           and (p.name.endswith('.json') or p.name.endswith('.jsonl') or p.name.endswith('.jsonl.gz')))
             if hits: return hits[0]
-    raise FileNotFoundError(f"{_where(cfg)}: no Landmark-RxR annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (no dataset_roots)')
+    raise FileNotFoundError(f"{_where(cfg)}: dataset_roots: no Landmark-RxR annotations of {split!r}; looked for " + (', '.join(looked) or 'nothing (dataset_roots is empty)')
                             + " (see data_manifests/landmark_rxr.yaml)")
 
 def annotation_file(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
@@ -162,7 +156,7 @@ def probe_queries_path(root, cfg: dict, split: str, dataset: str = 'r2r') -> Pat
 def probe_truth_counts(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[dict, dict]:
     "Episode id → `Alignment` the probe scores against (see above), and the counts of the join and the mapping."
     rxr = checked_dataset(cfg, dataset) == 'rxr'
-    if cfg.get('world') and not rxr:
+    if profile_settings(cfg).world and not rxr:
         from route2step.world.worlds import read_steps
         ep, _ = split_files(root, cfg, split)
         al = read_steps(ep.with_name(f'{split}_steps.json'))
@@ -187,32 +181,28 @@ VLNCE_SLIDING = {'r2r': True, 'rxr': False}     # VLN-CE's ALLOW_SLIDING: vlnce_
 def slides_along_walls(cfg: dict, dataset: str = 'r2r') -> bool:
     "Whether the simulator of `dataset`'s episodes slides a blocked move along the wall (the profile's `allow_sliding`)."
     dataset = checked_dataset(cfg, dataset)
-    v = cfg.get('allow_sliding')
-    if isinstance(v, dict):
-        if unknown := sorted(set(v) - set(DATASETS)): raise ValueError(f"{_where(cfg)}: allow_sliding names unknown datasets {unknown}; one of {', '.join(DATASETS)}")
-        v = v.get(dataset)
-    if v is None: return VLNCE_SLIDING[dataset] if simulator(cfg) == 'habitat' else False
-    if not isinstance(v, bool): raise ValueError(f"{_where(cfg)}: allow_sliding must be true or false (or a mapping of datasets to them), got {v!r}")
-    return v
+    v = profile_settings(cfg).allow_sliding                    # the schema checked it: a boolean, a mapping of datasets to one, or null
+    if isinstance(v, dict): v = v.get(dataset)
+    return (VLNCE_SLIDING[dataset] if simulator(cfg) == 'habitat' else False) if v is None else v
 
 def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True,
                 dataset: str = 'r2r') -> Callable:
     "A callable that builds the profile's `Env` for `dataset`'s episodes at `width`×`height` (default: the profile's sensor size)."
     from route2step.world.sim import make_env
-    sensor = cfg.get('sensor') or {}
-    kw = {'scenes_dir': str(scenes_dir(root, cfg)), 'width': int(width or sensor.get('width', 64)), 'height': int(height or sensor.get('height', 48)),
+    S = profile_settings(cfg)
+    kw = {'scenes_dir': str(scenes_dir(root, cfg)), 'width': int(width or S.sensor.width), 'height': int(height or S.sensor.height),
           'allow_sliding': slides_along_walls(cfg, dataset)}
     if simulator(cfg) == 'embedded':
         if not render: kw['render'] = False
         return partial(make_env, 'embedded', **kw)
-    if 'hfov_deg' in sensor: kw['hfov_deg'] = float(sensor['hfov_deg'])
-    if 'max_episode_steps' in cfg: kw['max_steps'] = int(cfg['max_episode_steps'])
+    kw['hfov_deg'] = float(S.sensor.hfov_deg)
+    if S.max_episode_steps is not None: kw['max_steps'] = int(S.max_episode_steps)
     return partial(make_env, 'habitat', **kw)
 
 def model_env_factory(root, cfg: dict, dataset: str = 'r2r') -> Callable:
     "The profile's simulator of `dataset`'s episodes at the models' frame size (`sft.frame_width` × `sft.frame_height`): rollouts, evaluation."
-    s = cfg.get('sft') or {}
-    return env_factory(root, cfg, width=s.get('frame_width', 64), height=s.get('frame_height', 48), dataset=dataset)
+    s = profile_settings(cfg).sft
+    return env_factory(root, cfg, width=s.frame_width, height=s.frame_height, dataset=dataset)
 
 def split_and_alignments(root, cfg: dict, split: str):
     "The profile's `split` (a `Split`) and its alignments (episode id → `Alignment`: the world's true steps, or E-SPA's)."

@@ -843,18 +843,18 @@ def serve_profile(root, cfg: dict, *, method: str = 'level_separated', models=No
                   log_level: str = 'warning', **limits) -> 'TrialRegistry':
     "Serve `method` of profile `cfg` (see above) until stopped; returns the registry of what was logged."
     import sys
-    from route2step.layout import run_layout, under
+    from route2step.layout import run_layout, under, profile_settings
     if bool(ssl_certfile) != bool(ssl_keyfile): raise ValueError('TLS needs both --ssl-certfile and --ssl-keyfile')
     if no_auth and host not in LOOPBACK:
         raise ValueError(f'--no-auth is only for a server on loopback (--host 127.0.0.1), not on {host}')
     unknown = [k for k in limits if k not in CONFIG_HELP]
     if unknown: raise ValueError(f"serve: unknown server limit(s) {', '.join(unknown)} (known: {', '.join(CONFIG_HELP)})")
     tokens, source = (None, 'none') if no_auth else server_tokens(token_file)
-    s = cfg.get('sft') or {}
+    s = profile_settings(cfg).sft
     models = under(root, models) if models else run_layout(root, cfg).models
-    make, info = load_agent_factory(models, method, s.get('template', 'compact'))
+    make, info = load_agent_factory(models, method, s.template)
     log_dir = under(root, log_dir) if log_dir else run_layout(root, cfg).deploy / 'served' / method
-    conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir), **limits)
+    conf = ServerConfig(frame_width=s.frame_width, frame_height=s.frame_height, log_dir=str(log_dir), **limits)
     scheme = 'https' if ssl_certfile else 'http'
     print(f"route2step serve: {method} ({info['agent']}, checkpoints {models}) on {scheme}://{host}:{port}; "
           f"trial logs -> {log_dir}; GET /health; Ctrl-C stops (open trials are closed as interrupted)", flush=True)

@@ -14,10 +14,11 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from ..core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, FORWARD_STEP_M, TURN_ANGLE_DEG, Action
+from ..layout import profile_settings
 
 # %% auto #0
-__all__ = ['DEPLOY_DEFAULTS', 'Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver',
-           'TrialResult', 'ServerError', 'run_trial', 'client_token', 'robot_client', 'deploy_settings', 'trial_plan',
+__all__ = ['Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver', 'TrialResult',
+           'ServerError', 'run_trial', 'client_token', 'robot_client', 'deploy_settings', 'trial_plan',
            'simulated_trials', 'drive_robot']
 
 # %% ../../nbs/46_robot.ipynb #e072410b
@@ -264,28 +265,11 @@ def robot_client(server: str, token: str | None = None, ca_file=None, timeout: f
     return httpx.Client(base_url=server, headers=headers, verify=verify, timeout=timeout)
 
 # %% ../../nbs/46_robot.ipynb #f0a72226
-DEPLOY_DEFAULTS = {'split': 'val_unseen', 'tasks': 5, 'trials': 3, 'heading_jitter_deg': 10.0, 'method': 'level_separated',
-                   'controlled': {'task': 0, 'trials': 5, 'methods': ['unified', 'unified+MIA', 'level_separated']},
-                   'max_steps': None, 'session_ttl_s': 60.0, 'jpeg_quality': 90}
-
-def deploy_settings(cfg: dict) -> dict:
-    "The profile's `deploy:` section over the defaults, checked field by field."
-    where = cfg.get('_path') or cfg.get('profile')
-    d = cfg.get('deploy')
-    if not isinstance(d, dict): raise ValueError(f"{where}: the profile has no 'deploy:' section (the simulated real-world trials)")
-    unknown = sorted(set(d) - set(DEPLOY_DEFAULTS))
-    if unknown: raise ValueError(f"{where}: unknown field(s) deploy.{', deploy.'.join(unknown)}; known: {', '.join(DEPLOY_DEFAULTS)}")
-    out = {**DEPLOY_DEFAULTS, **d}
-    c = dict(DEPLOY_DEFAULTS['controlled']); cu = d.get('controlled') or {}
-    bad = sorted(set(cu) - set(c))
-    if bad: raise ValueError(f"{where}: unknown field(s) deploy.controlled.{', deploy.controlled.'.join(bad)}")
-    c.update(cu); out['controlled'] = c
-    for k in ('tasks', 'trials'):
-        if not isinstance(out[k], int) or out[k] < 1: raise ValueError(f"{where}: deploy.{k} must be a positive integer, got {out[k]!r}")
-    if not isinstance(c['trials'], int) or c['trials'] < 0: raise ValueError(f"{where}: deploy.controlled.trials must be >= 0")
-    if not 0 <= int(c['task']) < out['tasks']: raise ValueError(f"{where}: deploy.controlled.task must index one of the {out['tasks']} tasks")
-    if out['max_steps'] is None: out['max_steps'] = int((cfg.get('variants') or {}).get('max_steps', 500))
-    return out
+def deploy_settings(cfg) -> dict:
+    "The checked profile's `deploy:` section with its defaults filled in (the schema's; `max_steps` left out: `variants.max_steps`)."
+    D = profile_settings(cfg).deploy
+    if D is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'deploy:' section (the simulated real-world trials)")
+    return D.model_dump()
 
 def trial_plan(episodes: Sequence, D: dict) -> list[tuple[str, str, object, int]]:
     "(method, task id, episode, trial index) of every planned trial."
@@ -307,7 +291,7 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
     from route2step.deployment.deploy import BackgroundServer, ServerConfig, load_agent_factory, read_trials
     P, D = run_layout(root, cfg), deploy_settings(cfg)
     if P.world is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the simulated trials run in the profile's embedded world, and it has no 'world:' section")
-    s, sensor = cfg.get('sft') or {}, cfg.get('sensor') or {}
+    s, sensor = profile_settings(cfg).sft, profile_settings(cfg).sensor
     sp, steps = split_and_alignments(root, cfg, D['split'])
     plan, dirs = trial_plan(sp.episodes, D), {}
     for method in dict.fromkeys(m for m, *_ in plan):
@@ -315,11 +299,10 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
         done = {(e['task_id'], (e.get('metadata') or {}).get('trial')) for e in read_trials(log_dir) if e['outcome'] in ('success', 'failure')}
         todo = [(t, e, k) for m, t, e, k in plan if m == method and (t, k) not in done]
         if not todo: continue
-        make, info = load_agent_factory(P.models, method, s.get('template', 'compact'))
-        conf = ServerConfig(frame_width=s.get('frame_width', 64), frame_height=s.get('frame_height', 48), log_dir=str(log_dir),
+        make, info = load_agent_factory(P.models, method, s.template)
+        conf = ServerConfig(frame_width=s.frame_width, frame_height=s.frame_height, log_dir=str(log_dir),
                             max_steps=D['max_steps'], session_ttl_s=D['session_ttl_s'])
-        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96),
-                          hfov_deg=sensor.get('hfov_deg', 79))
+        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.width, height=sensor.height, hfov_deg=sensor.hfov_deg)
         with BackgroundServer(make, conf, method=method, info=info) as srv, srv.client(timeout=120) as http:
             for t, e, k in tqdm(todo, desc=f'trials {method}', disable=not progress, unit='trial'):
                 al, tr = steps[e.episode_id], sp.trajectories[e.episode_id]
@@ -355,14 +338,14 @@ def drive_robot(server: str, *, driver: str = 'sim', root=None, cfg: dict | None
         from route2step.world.embedded import EmbeddedEnv
         from route2step.layout import run_layout
         from route2step.alignment.sources import split_and_alignments
-        P, sensor = run_layout(root, cfg), cfg.get('sensor') or {}
+        P, sensor = run_layout(root, cfg), profile_settings(cfg).sensor
         if P.world is None: raise ValueError(f"{cfg['_path']}: the simulated robot drives in the profile's embedded world, and it has no 'world:' section")
         sp, steps = split_and_alignments(root, cfg, split)
         by = {e.episode_id: e for e in sp.episodes}
         eid = episode or sp.episodes[0].episode_id
         if eid not in by: raise ValueError(f"episode {eid!r} is not in {split} of profile {cfg['profile']} ({len(by)} episodes)")
         e = by[eid]
-        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.get('width', 128), height=sensor.get('height', 96))
+        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.width, height=sensor.height, hfov_deg=sensor.hfov_deg)
         def plan():                                          # each driver is built right before its trial (it resets the env)
             for k in range(trials):
                 yield e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],

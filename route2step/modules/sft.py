@@ -24,7 +24,7 @@ from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from ..world.navgrid import require
 from ..world.render import FrameSource
 from .vision import tower_path
-from ..layout import run_layout, world_dir
+from ..layout import run_layout, world_dir, profile_settings
 
 # %% auto #0
 __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
@@ -32,8 +32,8 @@ __all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'stat
            'read_samples', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length',
            'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer',
            'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
-           'eval_mag_next_action', 'stage_settings', 'profile_feature_store', 'rxr_train_files', 'training_data_key',
-           'stage_samples']
+           'eval_mag_next_action', 'stage_settings', 'setting_field', 'profile_feature_store', 'rxr_train_files',
+           'training_data_key', 'stage_samples']
 
 # %% ../../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -543,34 +543,29 @@ def eval_mag_next_action(mag, episodes, trajectories: dict, alignments: dict, fr
 
 # %% ../../nbs/32_sft.ipynb #94b8f0a5
 def stage_settings(cfg: dict, module: str) -> dict:
-    "The resolved `sft` settings of a profile for `module`."
-    s = dict(cfg.get('sft') or {})
-    if not s: raise ValueError(f"{cfg.get('_path')}: the profile has no 'sft:' section")
-    mod = dict(s.get(module) or {})
-    train = {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__}
-    for opt, known in (('near_goal', ('per_route', 'radius', 'heading_deg')), ('off_path', ('per_route', 'radius')),
-                       ('noisy_expert', ('noise', 'stride', 'horizon')), ('wall_contact', ('per_route', 'max_walk'))):
-        v = mod.get(opt, s.get(opt))
-        if v is not None and (not isinstance(v, dict) or set(v) - set(known)):
-            raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{opt} must be a mapping of {', '.join(known)}, got {v!r}")
-    if 'freeze_tower' in train and not isinstance(train['freeze_tower'], bool):
-        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{module}.freeze_tower must be true or false, got {train['freeze_tower']!r}")
-    if train.get('freeze_tower') is False and s.get('cache_features'):
-        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.{module}.freeze_tower false trains the vision tower, "
-                         f"so its features cannot be cached: set sft.cache_features false")
-    stop_within = mod.get('stop_within', s.get('stop_within', 0.0))
-    if isinstance(stop_within, bool) or not isinstance(stop_within, (int, float)) or stop_within < 0:
-        raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: sft.stop_within must be a distance in metres (>= 0), got {stop_within!r}")
-    from route2step.alignment.sources import alignment_source        # left out: ground-truth with an embedded world, else E-SPA's
-    return {'module': module, 'template': s.get('template', 'compact'), 'alignment': alignment_source(cfg),
-            'size': s.get('size', 'embedded'), 'base_model': mod.get('base_model', s.get('base_model')), 'image_size': s.get('image_size', 56),
-            'frame_width': s.get('frame_width', 64), 'frame_height': s.get('frame_height', 48), 'stride': mod.get('stride', 1),
-            'seed': s.get('seed', 0), 'train': train, 'tower': bool(s.get('tower', False)), 'cache_features': bool(s.get('cache_features', False)),
-            'near_goal': mod.get('near_goal', s.get('near_goal')), 'off_path': mod.get('off_path', s.get('off_path')),
-            'stop_within': float(stop_within),
-            'noisy_expert': mod.get('noisy_expert', s.get('noisy_expert')),
+    """The `sft` settings of checked profile `cfg` for `module`: the typed settings (`profile_settings`), a module's own
+    value over the section's. What the stage's key is made of stays as written: the TrainConfig fields the module sets
+    (`train`) and the option mappings, so that a default filled in or `1` read as `1.0` retrains nothing."""
+    S = profile_settings(cfg).sft
+    if not cfg.get('sft'): raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'sft:' section")
+    M = getattr(S, module)
+    raw, mod = cfg['sft'], cfg['sft'].get(module) or {}                       # as written: the key's parts
+    own = lambda k: k in M.model_fields_set                                      # the module sets `k` itself
+    pick = lambda k: getattr(M, k) if own(k) else getattr(S, k)
+    written = lambda k: mod[k] if own(k) else raw.get(k)
+    return {'module': module, 'template': S.template, 'alignment': S.alignment, 'size': S.size, 'base_model': pick('base_model'),
+            'image_size': S.image_size, 'frame_width': S.frame_width, 'frame_height': S.frame_height,
+            'stride': M.stride,
+            'seed': S.seed, 'train': {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__},
+            'tower': S.tower, 'cache_features': S.cache_features,
+            'near_goal': written('near_goal'), 'off_path': written('off_path'), 'stop_within': float(pick('stop_within')),
+            'noisy_expert': written('noisy_expert'),
             # a key only when set, so that the stages trained before this option keep their key
-            **({'wall_contact': wc} if (wc := mod.get('wall_contact', s.get('wall_contact'))) else {})}
+            **({'wall_contact': wc} if (wc := written('wall_contact')) else {})}
+
+def setting_field(cfg, module: str, name: str) -> str:
+    "The dotted path of the field `module`'s setting `name` comes from: `sft.<module>.<name>` when the module sets it, else `sft.<name>`."
+    return f"sft.{module}.{name}" if name in getattr(profile_settings(cfg).sft, module).model_fields_set else f"sft.{name}"
 
 def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
     "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
@@ -598,7 +593,7 @@ def training_data_key(root, cfg: dict, alignment: str, tower: bool = False) -> d
     with rxr in the profile's datasets, also RxR's train episodes, gt and Landmark-RxR annotations."""
     from route2step.alignment.sources import split_files, espa_alignments_path
     from route2step.provenance import sha256_file
-    w = cfg.get('world')
+    w = profile_settings(cfg).world
     if tower:
         v = run_layout(root, cfg).vision / 'vision.json'
         if not v.exists() or not tower_path(root, cfg).exists():

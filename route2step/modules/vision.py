@@ -390,13 +390,10 @@ def pixel_feature_fn(width: int = 16, height: int = 12):
 # %% ../../nbs/27_vision.ipynb #5cb3f1d3
 def vision_settings(cfg: dict) -> VisionConfig:
     "The profile's `vision:` section as a `VisionConfig` (the tower's size and image size follow `sft:`); unknown keys are an error."
-    v = dict(cfg.get('vision') or {})
-    where = cfg.get('_path') or cfg.get('profile')
-    bad = [k for k in v if k not in VisionConfig.__dataclass_fields__ or k in ('size', 'image_size')]
-    if bad: raise ValueError(f"{where}: unknown field(s) under 'vision:': {', '.join(bad)}")
-    s = cfg.get('sft') or {}
-    return VisionConfig(**{**v, 'size': s.get('size', 'embedded'), 'image_size': s.get('image_size', 56),
-                           'frame_width': v.get('frame_width', s.get('frame_width', 64)), 'frame_height': v.get('frame_height', s.get('frame_height', 48))})
+    from route2step.layout import profile_settings
+    S = profile_settings(cfg)
+    if S.vision is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'vision:' section")
+    return VisionConfig(**{**S.vision.model_dump(), 'size': S.sft.size, 'image_size': S.sft.image_size})
 
 def tower_path(root, cfg: dict) -> Path:
     from route2step.layout import run_layout
@@ -413,7 +410,7 @@ def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool =
     "Pretrain the profile's vision tower (see above); returns the summary written to vision.json."
     torch = require('torch', 'models'); torch.set_num_threads(cpu_threads())
     root = Path(root)
-    if not cfg.get('world'): raise ValueError(f"{cfg.get('_path')}: the vision stage needs an embedded world (no 'world:' section)")
+    if not cfg.get('world'): raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the vision stage needs an embedded world (no 'world:' section)")
     from route2step.layout import world_dir
     world = world_dir(root, cfg)
     if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")

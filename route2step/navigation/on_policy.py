@@ -42,24 +42,12 @@ class OnPolicySettings:
 
 def on_policy_settings(cfg: dict, module: str) -> OnPolicySettings | None:
     "The on-policy rounds of `module` in profile `cfg` (None: none; MIA never has any)."
-    s = cfg.get('sft') or {}
-    mod = s.get(module) or {}
-    own = isinstance(mod, dict) and 'on_policy' in mod
-    v = mod['on_policy'] if own else s.get('on_policy')
-    if v is None or module not in ON_POLICY_MODULES: return None
-    where = f"{cfg.get('_path') or cfg.get('profile')}: sft.{module + '.' if own else ''}on_policy"
-    names = [f.name for f in fields(OnPolicySettings)]
-    if not isinstance(v, dict): raise ValueError(f"{where} must be a mapping of {', '.join(names)}, got {v!r}")
-    if set(v) - set(names): raise ValueError(f"{where}: unknown key(s) {', '.join(sorted(set(v) - set(names)))}; known: {', '.join(names)}")
-    for k, x in v.items():
-        whole = k in ('rounds', 'episode_stride', 'max_steps', 'rollout_steps')
-        num = not isinstance(x, bool) and isinstance(x, int if whole else (int, float))
-        if k == 'expert_share':
-            if not (num and 0 <= x < 1): raise ValueError(f"{where}.expert_share must be a share in [0, 1), got {x!r}")
-            continue
-        if not ((x is None and k == 'rollout_steps') or (num and x > 0)):
-            raise ValueError(f"{where}.{k} must be a positive {'whole number' if whole else 'number'}, got {x!r}")
-    return OnPolicySettings(**v)
+    if module not in ON_POLICY_MODULES: return None
+    from route2step.layout import profile_settings
+    S = profile_settings(cfg).sft                                  # checked: the schema's OnPolicy section is this dataclass's fields
+    M = getattr(S, module)
+    v = M.on_policy if 'on_policy' in M.model_fields_set else S.on_policy
+    return None if v is None else OnPolicySettings(**v.model_dump())
 
 # %% ../../nbs/33_on_policy.ipynb #546c9a84
 def on_policy_samples(records: Sequence[dict], episodes: dict, trajectories: dict, alignments: dict, env, module: str,

@@ -16,9 +16,9 @@ from ..core import atomic_write
 from .video import video_name, imageio_module
 
 # %% auto #0
-__all__ = ['REPORT_METRICS', 'MAIN_RESULTS_METHODS', 'REPORT_KEYS', 'records_folder', 'check_records', 'run_records',
-           'episode_rows', 'method_summary', 'paired_rows', 'render_report', 'write_report', 'check_page',
-           'report_settings', 'profile_report']
+__all__ = ['REPORT_METRICS', 'MAIN_RESULTS_METHODS', 'records_folder', 'check_records', 'run_records', 'episode_rows',
+           'method_summary', 'paired_rows', 'render_report', 'write_report', 'check_page', 'report_settings',
+           'profile_report']
 
 # %% ../../nbs/49_run_report.ipynb #cd400155
 REPORT_METRICS = ('SR', 'SPL', 'NE', 'nDTW', 'collisions', 'steps')
@@ -300,24 +300,12 @@ def check_page(path) -> list[str]:
 
 # %% ../../nbs/49_run_report.ipynb #e4025c38
 MAIN_RESULTS_METHODS = ('unified', 'expert_path', 'level_separated', 'true_progress_mag')
-REPORT_KEYS = ('methods', 'videos', 'pair')
 
 def report_settings(cfg: dict) -> dict:
-    "The profile's `report:` section with its defaults (see above)."
-    where = cfg.get('_path') or cfg.get('profile')
-    s = cfg.get('report') or {}
-    if not isinstance(s, dict): raise ValueError(f"{where}: report must be a mapping with keys {', '.join(REPORT_KEYS)}")
-    bad = [k for k in s if k not in REPORT_KEYS]
-    if bad: raise ValueError(f"{where}: report.{bad[0]} is not a setting (known: {', '.join(REPORT_KEYS)})")
-    methods = s.get('methods', list(MAIN_RESULTS_METHODS))
-    if not isinstance(methods, list) or not methods or not all(isinstance(m, str) for m in methods):
-        raise ValueError(f"{where}: report.methods must be a non-empty list of method names, got {methods!r}")
-    n = s.get('videos', 3)
-    if not isinstance(n, int) or isinstance(n, bool) or n < 0: raise ValueError(f"{where}: report.videos must be a whole number >= 0, got {n!r}")
-    pair = s.get('pair', ['unified', 'level_separated'])
-    if not (isinstance(pair, list) and len(pair) == 2 and all(isinstance(m, str) for m in pair)):
-        raise ValueError(f"{where}: report.pair must be two method names, got {pair!r}")
-    return {'methods': methods, 'videos': n, 'pair': pair, 'explicit': 'methods' in s}
+    "The checked profile's `report:` section with its defaults (see above); `explicit`: the profile names the methods itself."
+    from route2step.layout import profile_settings
+    R = profile_settings(cfg).report
+    return {'methods': list(R.methods), 'videos': R.videos, 'pair': list(R.pair), 'explicit': 'methods' in R.model_fields_set}
 
 def profile_report(root, cfg: dict, *, progress: bool = False) -> dict:
     "The videos and the report page of a profile's run (see above): {'report': path, 'videos': [paths], 'methods': [...]}."

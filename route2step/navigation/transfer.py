@@ -65,16 +65,15 @@ def evaluate_transfer(root, cfg: dict, policy: str, with_mia: bool, *, workers: 
     "Evaluate one transfer setting (see above) on the profile's evaluation episodes."
     from route2step.navigation.evaluate import evaluate
     from route2step.alignment.sources import load_profile_split
-    from route2step.layout import run_layout
+    from route2step.layout import run_layout, profile_settings
     from route2step.alignment.sources import model_env_factory
     from route2step.navigation.variants import variant_settings, pick_episodes
     if policy not in TRANSFER_POLICIES: raise ValueError(f"unknown transfer policy {policy!r}; known: {', '.join(TRANSFER_POLICIES)}")
     P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = cfg.get('sft') or {}
+    s = profile_settings(cfg).sft
     sp = load_profile_split(root, cfg, V['eval_split'])
     eps = pick_episodes(sp.episodes, V['eval_episodes'])
-    make_agent = partial(make_transfer_agent, policy, with_mia, str(P.models), s.get('template', 'compact'),
-                         cache_features=bool(s.get('cache_features')))
+    make_agent = partial(make_transfer_agent, policy, with_mia, str(P.models), s.template, cache_features=s.cache_features)
     make_agent()                                           # a missing checkpoint fails here, before any worker starts
     make_env = model_env_factory(root, cfg)
     return evaluate(make_env, make_agent, eps, transfer_path(P.eval, policy, with_mia), shard=(0, 1), workers=workers or V['workers'],

@@ -14,16 +14,16 @@ from pathlib import Path
 from typing import Sequence
 
 from ..alignment import sources
-from ..layout import run_layout
+from ..layout import run_layout, profile_settings
 from ..alignment.sources import split_and_alignments
 
 # %% auto #0
-__all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'VARIANT_KEYS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
-           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread',
-           'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config',
-           'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress',
-           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'released_models_dir',
-           'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
+__all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed',
+           'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread', 'make_mag_policy',
+           'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint',
+           'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
+           'released_backend', 'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used',
+           'variant_table', 'ordering']
 
 # %% ../../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -78,26 +78,15 @@ def finetune_samples(new: Sequence[dict], expert: Sequence[dict], seed: int = 0,
     return out
 
 # %% ../../nbs/43_variants.ipynb #b9cbe578
-VARIANT_KEYS = ('rollout_episodes', 'rollouts', 'finetune', 'replay', 'eval_episodes', 'eval_split', 'max_steps', 'workers', 'names')
-
 def variant_settings(cfg: dict) -> dict:
-    "The profile's `variants:` section with defaults; unknown keys name the profile file and the field."
-    from route2step.navigation.rollouts import RolloutConfig
-    from route2step.modules.sft import TrainConfig
-    where = cfg.get('_path') or cfg.get('profile')
-    v = dict(cfg.get('variants') or {})
-    if not v: raise ValueError(f"{where}: the profile has no 'variants:' section (rollouts, fine-tuning, evaluation)")
-    bad = [k for k in v if k not in VARIANT_KEYS]
-    bad += [f"rollouts.{k}" for k in (v.get('rollouts') or {}) if k not in RolloutConfig.__dataclass_fields__]
-    bad += [f"finetune.{k}" for k in (v.get('finetune') or {}) if k not in TrainConfig.__dataclass_fields__]
-    if bad: raise ValueError(f"{where}: unknown field(s) under 'variants:': {', '.join(bad)}")
-    names = list(v.get('names') or VARIANTS)
-    unknown = [n for n in names if n not in VARIANTS and n != RELEASED_METHOD]
-    if unknown: raise ValueError(f"{where}: variants.names has unknown variant(s) {unknown}; known: {', '.join(VARIANTS)}")
-    return {'rollout_episodes': v.get('rollout_episodes', 80), 'rollouts': dict(v.get('rollouts') or {}),
-            'finetune': dict(v.get('finetune') or {}), 'replay': v.get('replay', 1.0), 'eval_episodes': v.get('eval_episodes'),
-            'eval_split': v.get('eval_split', 'val_unseen'), 'max_steps': v.get('max_steps', 500), 'workers': v.get('workers', 1),
-            'names': names}
+    """The checked profile's `variants:` section: its typed settings (the schema's defaults filled in), with `rollouts`
+    and `finetune` as written (the rollouts' and correction checkpoints' keys are made of them)."""
+    V = profile_settings(cfg).variants
+    v = cfg.get('variants')
+    if not v: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'variants:' section (rollouts, fine-tuning, evaluation)")
+    return {'rollout_episodes': V.rollout_episodes, 'rollouts': dict(v.get('rollouts') or {}), 'finetune': dict(v.get('finetune') or {}),
+            'replay': V.replay, 'eval_episodes': V.eval_episodes, 'eval_split': V.eval_split, 'max_steps': V.max_steps,
+            'workers': V.workers, 'names': list(V.names)}
 
 def pick_episodes(episodes: Sequence, n: int | None) -> list:
     "`n` episodes spread evenly over the list (all when n is None or larger)."
@@ -147,7 +136,7 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     from route2step.navigation.evaluate import evaluate
     from route2step.navigation.rollouts import RolloutConfig, collect_episode, supervision_samples, supervision_account, write_supervision
     P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = cfg.get('sft') or {}
+    s = profile_settings(cfg).sft
     done = P.rollouts / 'supervision_account.json'
     mag = P.models / 'mag' / 'final'
     if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
@@ -163,12 +152,12 @@ def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | N
     rc = RolloutConfig(**V['rollouts'])
     run = partial(collect_episode, trajectories={e.episode_id: sp.trajectories[e.episode_id] for e in eps},
                   alignments={e.episode_id: al[e.episode_id] for e in eps}, config=rc)
-    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.get('template', 'compact'), bool(s.get('cache_features'))), eps, P.rollouts / 'train.jsonl',
+    recs = evaluate(make_env, partial(make_mag_policy, str(mag), s.template, s.cache_features), eps, P.rollouts / 'train.jsonl',
                     shard=(0, 1), workers=workers or V['workers'], run=run, progress=progress, desc='rollouts')
     if len(recs) < len(eps): raise RuntimeError(f"{P.rollouts / 'train.jsonl'}: {len(eps) - len(recs)} episode(s) missing; rerun to complete them")
     from route2step.modules.interface import TEMPLATES
     env = make_env()
-    S = supervision_samples(recs, {e.episode_id: e for e in eps}, sp.trajectories, al, env, template=TEMPLATES[s.get('template', 'compact')])
+    S = supervision_samples(recs, {e.episode_id: e for e in eps}, sp.trajectories, al, env, template=TEMPLATES[s.template])
     env.close()
     acc = supervision_account(recs, S) | {'key': key}
     write_supervision(S, acc, P.rollouts)
@@ -241,11 +230,11 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     P, V = run_layout(root, cfg), variant_settings(cfg)
     if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress)
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
-    s = cfg.get('sft') or {}
+    s = profile_settings(cfg).sft
     own = split in (None, V['eval_split'])
     sp = load_profile_split(root, cfg, V['eval_split'] if own else split, dataset)
     eps = pick_episodes(sp.episodes, V['eval_episodes']) if own else list(sp.episodes)
-    make_agent = partial(make_variant_agent, name, str(P.models), s.get('template', 'compact'), bool(s.get('cache_features')))
+    make_agent = partial(make_variant_agent, name, str(P.models), s.template, s.cache_features)
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
     make_env = sources.model_env_factory(root, cfg, dataset)                  # RxR-CE's episodes do not slide along walls (sources.slides_along_walls)
@@ -265,14 +254,14 @@ def evaluate_true_progress(root, cfg: dict, checkpoint: str = 'mag', *, workers:
     from route2step.navigation.evaluate import evaluate
     from route2step.navigation.agent import true_progress_run
     P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = cfg.get('sft') or {}
+    s = profile_settings(cfg).sft
     if not (P.models / checkpoint / 'final' / 'config.json').exists():
         raise FileNotFoundError(f"{P.models / checkpoint / 'final'}: no MAG checkpoint '{checkpoint}' (run `route2step train --module mag`)")
     sp, al = split_and_alignments(root, cfg, V['eval_split'])
     eps = [e for e in pick_episodes(sp.episodes, V['eval_episodes']) if e.episode_id in al]
     make_agent = partial(make_true_progress_agent, str(P.models / checkpoint / 'final'), {e.episode_id: al[e.episode_id] for e in eps},
-                         {e.episode_id: sp.trajectories[e.episode_id] for e in eps}, s.get('template', 'compact'),
-                         bool(s.get('cache_features')), reach_m)
+                         {e.episode_id: sp.trajectories[e.episode_id] for e in eps}, s.template,
+                         s.cache_features, reach_m)
     return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'true_progress_{checkpoint}.jsonl', shard=(0, 1),
                     workers=workers or V['workers'], max_steps=V['max_steps'], progress=progress, run=true_progress_run,
                     desc=f'{checkpoint} + true steps')
@@ -309,9 +298,9 @@ def make_released_agent(models_dir, mia_url: str | None = None, mag_url: str | N
 
 def released_models_dir(root, cfg: dict) -> Path:
     "Where a profile keeps the released checkpoints: `<data_root>/models`."
-    where = cfg.get('_path') or cfg.get('profile')
-    if not cfg.get('data_root'): raise ValueError(f"{where}: the released checkpoints need the profile's 'data_root' (they live in <data_root>/models)")
-    d = Path(cfg['data_root'])
+    d = profile_settings(cfg).data_root
+    if not d: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the released checkpoints need the profile's 'data_root' (they live in <data_root>/models)")
+    d = Path(d)
     return (d if d.is_absolute() else Path(root) / d) / 'models'
 
 def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None, progress: bool = True) -> list[dict]:
@@ -322,8 +311,8 @@ def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None
     P, V = run_layout(root, cfg), variant_settings(cfg)
     env = {k: os.environ.get(f'ROUTE2STEP_{k.upper()}') for k in ('mia_url', 'mag_url', 'mia_model', 'mag_model')}
     make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env)
-    del_check = make_agent()                              # a missing checkpoint fails here, before any worker starts
-    del del_check
+    try: make_agent()                                     # a missing checkpoint fails here, before any worker starts
+    except FileNotFoundError as e: raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: data_root: {e}") from None
     eps = pick_episodes(load_profile_split(root, cfg, V['eval_split']).episodes, V['eval_episodes'])
     return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'{RELEASED_METHOD}.jsonl', shard=shard, workers=workers or V['workers'],
                     max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD)

@@ -208,10 +208,10 @@ def downstream(stages: Sequence[Stage], names: Sequence[str]) -> set[str]:
 def reproduce_lanes(cfg: dict, requested: int | None = None) -> int:
     """How many stages or notebooks run side by side: `--lanes`, else the profile's `reproduce: {lanes: N}`, else 1;
     never more than the machine's cores."""
-    if requested is not None: n, what = requested, '--lanes'
-    else: n, what = (cfg.get('reproduce') or {}).get('lanes', 1), f"{cfg.get('_path', 'profile')}: reproduce.lanes"
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ValueError(f"{what} must be a whole number >= 1, got {n!r}")
+    if requested is None: n = as_profile(cfg).settings.reproduce.lanes           # the schema checked it
+    elif isinstance(requested, bool) or not isinstance(requested, int) or requested < 1:
+        raise ValueError(f"--lanes must be a whole number >= 1, got {requested!r}")
+    else: n = requested
     return min(n, os.cpu_count() or 1)
 
 def recorded_seconds(root, cfg: dict) -> dict[str, float]:
@@ -333,6 +333,7 @@ def real_data_preflight(root, cfg: dict) -> list[str]:
     """What a real-data profile (no embedded world) lacks for its stages: the simulator, the R2R-CE splits, the scenes,
     the base checkpoint and the E-SPA encoder's. Empty when everything is in place; nothing is read beyond existence."""
     from route2step.alignment.sources import simulator, split_files, scenes_dir
+    cfg = as_profile(cfg); S = cfg.settings
     problems = []
     try: sim = simulator(cfg)
     except ValueError as e: return [str(e)]
@@ -341,7 +342,7 @@ def real_data_preflight(root, cfg: dict) -> list[str]:
         except ImportError:
             from route2step.world.habitat import HABITAT_HINT
             problems.append(' '.join(HABITAT_HINT.split()))
-    splits = ['train'] if (cfg.get('sft') or {}).get('stages') else []
+    splits = ['train'] if S.sft.stages else []
     if cfg.get('variants'):
         from route2step.navigation.variants import variant_settings
         splits += ['train', variant_settings(cfg)['eval_split']]
@@ -350,17 +351,16 @@ def real_data_preflight(root, cfg: dict) -> list[str]:
         except (FileNotFoundError, ValueError) as e: problems.append(str(e))
     try:
         sd = scenes_dir(root, cfg)
-        if not sd.is_dir(): problems.append(f"{sd}: no scenes folder (Matterport3D scenes, see data_manifests/matterport3d.yaml)")
+        if not sd.is_dir(): problems.append(f"data_root: {sd} is not a folder (the Matterport3D scenes, <data_root>/scene_datasets; see data_manifests/matterport3d.yaml)")
     except ValueError as e: problems.append(str(e))
-    s = cfg.get('sft') or {}
-    from route2step.modules.sft import stage_settings
-    for m in s.get('stages') or []:
+    from route2step.modules.sft import stage_settings, setting_field
+    for m in S.sft.stages:
         b = stage_settings(cfg, m)['base_model']
-        if b and not (under(root, b) / 'config.json').exists() and f"{under(root, b)}:" not in ' '.join(problems):
-            problems.append(f"{under(root, b)}: no base checkpoint for {m} (sft.base_model; see data_manifests/)")
-    enc = (cfg.get('espa') or {}).get('encoder') or {}
-    if s.get('stages') and enc.get('checkpoint') and not under(root, enc['checkpoint']).exists():
-        problems.append(f"{under(root, enc['checkpoint'])}: no E-SPA encoder checkpoint (espa.encoder.checkpoint; see data_manifests/clip_vit_l14.yaml)")
+        if b and not (under(root, b) / 'config.json').exists() and f"{under(root, b)} " not in ' '.join(problems):
+            problems.append(f"{setting_field(cfg, m, 'base_model')}: {under(root, b)} has no base checkpoint for {m} (no config.json; see data_manifests/)")
+    enc = S.espa.encoder
+    if S.sft.stages and enc.checkpoint and not under(root, enc.checkpoint).exists():
+        problems.append(f"espa.encoder.checkpoint: {under(root, enc.checkpoint)} does not exist (the E-SPA encoder's weights; see data_manifests/clip_vit_l14.yaml)")
     return problems
 
 # %% ../../nbs/86_reproduce.ipynb #4de425d9
@@ -522,7 +522,7 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
     if stages and not world_settings(cfg) and (modules or cfg.get('variants')):   # real data: check everything first
         problems = real_data_preflight(root, cfg)
         if problems:
-            print(f"profile {cfg['profile']}: the real-data chain cannot start:\n" + '\n'.join(f"  - {p}" for p in problems) +
+            print(f"{cfg.path or cfg.name}: the real-data chain cannot start:\n" + '\n'.join(f"  - {p}" for p in problems) +
                   "\n(see data_manifests/ and `route2step data check`; the README's paper-profile section lists the set-up)", file=sys.stderr)
             return 2
     if run_stages(pipeline, root, lanes, L.logs, timings, past=past, rerun=rerun): return 1

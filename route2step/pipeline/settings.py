@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from .profile import as_profile
+
 # %% auto #0
 __all__ = ['OPTIMIZER_NAMES', 'TRAINING_ROWS', 'MOTION_VECTORS', 'read_reported', 'sft_arguments', 'optimizer_name',
            'precision_name', 'vision_name', 'expert_path_config', 'trained_world_size', 'training_configuration',
@@ -68,6 +70,7 @@ TRAINING_ROWS = ('Base model', 'Vision transformer', 'Number of GPUs', 'Global b
 
 def expert_path_config(cfg: dict, module: str):
     "The `TrainConfig` of a module's expert-path stage (as `stages.train_stage` builds it from `stage_settings`)."
+    cfg = as_profile(cfg)
     from route2step.modules.sft import TrainConfig, stage_settings
     s = stage_settings(cfg, module)
     return TrainConfig(seed=s['seed'], **s['train'])
@@ -80,6 +83,7 @@ def trained_world_size(root, cfg: dict, module: str) -> int | None:
 
 def training_configuration(root, cfg: dict, module: str) -> dict[str, str]:
     "The code's value of every row of the paper's training-configuration table for `module` of profile `cfg`."
+    cfg = as_profile(cfg)
     from route2step.modules.sft import stage_settings
     from route2step.navigation.variants import finetune_config
     s, t = stage_settings(cfg, module), expert_path_config(cfg, module)
@@ -116,18 +120,21 @@ MOTION_VECTORS = {'taken': "action taken at the frame ('taken')", 'preceding': "
 
 def encoder_name(cfg: dict) -> str:
     "The profile's E-SPA frame encoder in words."
-    enc = (cfg.get('espa') or {}).get('encoder') or {}
-    if enc.get('kind') == 'open_clip': return f"{enc.get('model')} (local checkpoint), {enc.get('frame_width')}x{enc.get('frame_height')}"
-    if enc.get('kind') == 'tiny_clip':
+    cfg = as_profile(cfg)
+    from route2step.layout import profile_settings
+    enc = profile_settings(cfg).espa.encoder
+    if enc.kind == 'open_clip': return f"{enc.model} (local checkpoint), {enc.frame_width}x{enc.frame_height}"
+    if enc.kind == 'tiny_clip':
         from route2step.alignment.encoders import TINY_CLIP_CONFIG
         v = TINY_CLIP_CONFIG['vision_cfg']
-        how = (f" on captions + E-SPA's route-step loss x{enc['route_weight']:g}" + (f" (label smoothing {enc['route_smoothing']:g})" if enc.get('route_smoothing') else '')
-               if enc.get('route_weight') else '')
+        how = (f" on captions + E-SPA's route-step loss x{enc.route_weight:g}" + (f" (label smoothing {enc.route_smoothing:g})" if enc.route_smoothing else '')
+               if enc.route_weight else '')
         return f"small CLIP trained here{how} (ViT {v['layers']}x{v['width']}, {v['image_size']}x{v['image_size']} input)"
     return 'none'
 
 def espa_settings_table(root, cfg: dict) -> pd.DataFrame:
     "The paper's E-SPA settings (reported/espa_settings.csv) beside the values profile `cfg` runs with."
+    cfg = as_profile(cfg)
     from route2step.alignment.espa import profile_espa_config, dp_backend
     from route2step.alignment.steps import StepProcessor, INTENTS, LLM_TEMPERATURES
     c, proc = profile_espa_config(cfg), StepProcessor()          # `route2step espa` uses the default processor

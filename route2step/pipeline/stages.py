@@ -9,7 +9,7 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from ..layout import run_layout, shown, under, world_settings
+from ..layout import run_layout, shown, under, world_settings, profile_path
 from .profile import Profile, as_profile
 
 # %% auto #0
@@ -46,16 +46,16 @@ def run_encoder(root, cfg: Profile, *, epochs: int | None = None, force: bool = 
     cfg = as_profile(cfg)
     if (kind := cfg.settings.espa.encoder.kind) != 'tiny_clip':
         print(f"profile {cfg.name}: encoder kind {kind!r} needs no training"); return None
-    e = cfg['espa']['encoder']
+    e = cfg.settings.espa.encoder
+    if not e.out: raise ValueError(f"{cfg.path}: espa.encoder.out is needed for an encoder of kind tiny_clip (its folder)")
     from route2step.alignment.encoders import train_world_encoder
     from route2step.alignment.espa import profile_espa_config
-    w = world_settings(cfg)
-    s = train_world_encoder(under(root, w['out']), under(root, e['out']), epochs=epochs or e.get('epochs', 6), stride=e.get('stride', 2),
-                            width=e.get('frame_width', 64), height=e.get('frame_height', 48), seed=e.get('seed', 0),
-                            route_weight=e.get('route_weight', 0.0), route_smoothing=e.get('route_smoothing', 0.0),
-                            tau=profile_espa_config(cfg).tau, progress=progress, force=force)
+    if cfg.settings.world is None: raise ValueError(f"{cfg.path}: the tiny_clip encoder trains on the embedded world, and the profile has no 'world:' section")
+    s = train_world_encoder(under(root, cfg.settings.world.out), under(root, e.out), epochs=epochs or e.epochs, stride=e.stride,
+                            width=e.frame_width, height=e.frame_height, seed=e.seed, route_weight=e.route_weight,
+                            route_smoothing=e.route_smoothing, tau=profile_espa_config(cfg).tau, progress=progress, force=force)
     h = s['held_out']
-    print(f"encoder in {e['out']}: {s['pairs']} pairs, {s['steps']} steps, loss {s['final_loss']:.3f}; held-out step accuracy "
+    print(f"encoder in {e.out}: {s['pairs']} pairs, {s['steps']} steps, loss {s['final_loss']:.3f}; held-out step accuracy "
           f"{h['step_accuracy']:.3f} (chance {h['chance']:.3f}), c_sem at the true step {h['true_step_cost']:.3f} at tau {h['tau']:g} "
           f"(flat: {h['uniform_cost']:.3f}) [{s['train_seconds']:.0f} s]")
     return s
@@ -68,8 +68,11 @@ def load_profile_encoder(root, cfg: Profile):
     need = {'tiny_clip': 'out', 'open_clip': 'checkpoint'}.get(e.kind)
     if need and not getattr(e, need):
         raise ValueError(f"{cfg.path}: espa.encoder.{need} is needed for an encoder of kind {e.kind} (its {'folder' if need == 'out' else 'weights file'})")
-    if e.kind == 'tiny_clip': return OpenClipEncoder.load(under(root, e.out))
-    if e.kind == 'open_clip': return OpenClipEncoder(e.model or 'ViT-L-14-quickgelu', checkpoint=under(root, e.checkpoint))
+    if e.kind == 'tiny_clip':
+        return OpenClipEncoder.load(profile_path(root, cfg, 'espa.encoder.out', e.out, f"the trained encoder; run `route2step encoder train --profile {cfg.name}`"))
+    if e.kind == 'open_clip':
+        return OpenClipEncoder(e.model, checkpoint=profile_path(root, cfg, 'espa.encoder.checkpoint', e.checkpoint,
+                                                                                       'the CLIP weights file; see data_manifests/clip_vit_l14.yaml'))
     return None
 
 def run_espa(root, cfg: Profile, *, split: str = 'val_unseen', episodes=None, gt=None, steps: str = 'normalized',
@@ -93,8 +96,8 @@ def run_espa(root, cfg: Profile, *, split: str = 'val_unseen', episodes=None, gt
     enc = load_profile_encoder(root, cfg) if encoder else None
     env = None
     if enc is not None:
-        e = cfg['espa']['encoder']
-        env = env_factory(root, cfg, width=e.get('frame_width', 64), height=e.get('frame_height', 48))()
+        e = cfg.settings.espa.encoder
+        env = env_factory(root, cfg, width=e.frame_width, height=e.frame_height)()
     out = Path(out) if out else run_layout(root, cfg).espa / f"{split}_{steps}.jsonl"
     counts = espa_split(sp.episodes, sp.trajectories, out, steps=truth, encoder=enc, env=env, config=profile_espa_config(cfg),
                         progress=progress, limit=limit)
@@ -129,8 +132,8 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
     from dataclasses import asdict
     from route2step.modules.interface import TEMPLATES
     from route2step.modules.models import build_tiny, load_local
-    from route2step.modules.sft import (TrainConfig, cache_sample_features, profile_feature_store, stage_samples, stage_settings, train_sft,
-                                training_data_key, write_samples)
+    from route2step.modules.sft import (TrainConfig, cache_sample_features, profile_feature_store, setting_field, stage_samples, stage_settings,
+                                train_sft, training_data_key, write_samples)
     from route2step.modules.vision import tower_path
     root = Path(root)
     st = stage_settings(cfg, module)
@@ -149,12 +152,14 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
         if (h.get('stage') == key and all(h.get(k) == v for k, v in data_key.items())
                 and not any(k.startswith('rxr_') and k not in data_key for k in h)):   # rxr dropped from datasets: retrain
             return h if rounds_done(h, op) or distributed else run_on_policy_rounds(root, cfg, module, out, progress=progress)
+    base = (profile_path(root, cfg, setting_field(cfg, module, 'base_model'), st['base_model'], 'the base checkpoint folder; see data_manifests/')
+            if st['base_model'] else None)
     samples, texts = stage_samples(root, cfg, module)
     template = TEMPLATES[st['template']]
     out.mkdir(parents=True, exist_ok=True)
     main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
     if main_rank: write_samples(samples, out / 'samples.jsonl')
-    if st['base_model']: model, proc = load_local(root / st['base_model'])
+    if base: model, proc = load_local(base)
     else: model, proc = build_tiny(texts, st['size'], seed=st['seed'], image_size=st['image_size'],
                                    tower=tower_path(root, cfg) if st['tower'] else None)
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
