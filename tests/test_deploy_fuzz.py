@@ -39,7 +39,9 @@ def fuzz(tmp_path, *, send_token: bool, max_examples: int):
               'generation': {'max-examples': max_examples, 'mode': 'all'},
               'phases': {'stateful': {'max-steps': 6, 'generation': {'max-examples': 4}}},
               # an ended session is gone (410) whatever the request; JSON Schema cannot say waypoints_reached <= sub_instructions_total
-              'checks': {'enabled': True, 'positive_data_acceptance': {'expected-statuses': ['2xx', '401', '403', '404', '409', '410', '429']}},
+              # a body over its size limit (a generated over-long client_token, say) is rejected with the documented 413
+              'checks': {'enabled': True, 'positive_data_acceptance': {'expected-statuses': ['2xx', '401', '403', '404', '409', '410', '429']},
+                         'negative_data_rejection': {'expected-statuses': ['400', '401', '403', '404', '413', '422', '428']}},
               'operations': [{'include-operation-id': 'end_session', 'checks': {'positive_data_acceptance': {
                   'expected-statuses': ['2xx', '401', '403', '404', '409', '410', '422', '429']}}}]}
     if send_token: config['headers'] = {'Authorization': f'Bearer {token}'}

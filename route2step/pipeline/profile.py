@@ -125,7 +125,7 @@ def profile_schema():
         "A module whose vision tower trains (freeze_tower false) sees pixels, so its tower's features cannot be cached."
         for m in MODULES:
             if getattr(self, m).freeze_tower is False and self.cache_features:
-                raise ValueError(f"sft.{m}.freeze_tower false trains the vision tower, so its features cannot be cached: set sft.cache_features false")
+                raise ValueError(f"{m}.freeze_tower false trains the vision tower, so its features cannot be cached: set cache_features false")
         return self
     Mia = section('MiaTraining', module_fields, "One module's training (sft.mia): TrainConfig fields and per-module overrides.",
                   empty=no_empty())
@@ -160,7 +160,7 @@ def profile_schema():
     T = keyword_fields(train_world_encoder, ('epochs', 'stride', 'width', 'height', 'seed', 'route_weight', 'route_smoothing'))
     Encoder = section('Encoder', {
         'kind': (Literal['tiny_clip', 'open_clip', 'none'], 'none'), 'out': (Optional[str], None),
-        'model': (Optional[str], 'ViT-L-14-quickgelu', {'description': 'an open_clip model name (kind open_clip)'}), 'checkpoint': (Optional[str], None),
+        'model': (str, 'ViT-L-14-quickgelu', {'description': 'an open_clip model name (kind open_clip)'}), 'checkpoint': (Optional[str], None),
         'epochs': (*T['epochs'], Pos), 'stride': (*T['stride'], Pos),
         'frame_width': (*T['width'], Pos), 'frame_height': (*T['height'], Pos), 'seed': T['seed'],
         'route_weight': (*T['route_weight'], NonNeg), 'route_smoothing': (*T['route_smoothing'], {'ge': 0, 'lt': 1})},
@@ -332,8 +332,13 @@ def check_profile(cfg: dict, where: str | None = None) -> Profile:
     return as_profile(cfg, where)
 
 def resolved_profile(cfg: dict) -> dict:
-    "The profile with every default filled in, as plain YAML-ready values (what `route2step profile show` prints)."
-    return typed_profile(cfg).model_dump(mode='json')
+    """The profile with every default filled in, as plain YAML-ready values (what `route2step profile show` prints). The
+    `sft:` and `variants:` sections stay out when the profile leaves them out: their presence declares the stages."""
+    t = typed_profile(cfg)
+    out = t.model_dump(mode='json')
+    for k in ('sft', 'variants'):
+        if k not in t.model_fields_set: out.pop(k)
+    return out
 
 def load_profile(name_or_path, root=None) -> Profile:
     """`layout.read_profile` (a profile by name or path, environment variables expanded), checked against the schema:

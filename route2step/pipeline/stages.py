@@ -47,10 +47,10 @@ def run_encoder(root, cfg: Profile, *, epochs: int | None = None, force: bool = 
     if (kind := cfg.settings.espa.encoder.kind) != 'tiny_clip':
         print(f"profile {cfg.name}: encoder kind {kind!r} needs no training"); return None
     e = cfg.settings.espa.encoder
-    if not e.out: raise ValueError(f"{cfg.path}: espa.encoder.out is needed for an encoder of kind tiny_clip (its folder)")
+    if not e.out: raise ValueError(f"{cfg.path or cfg.name}: espa.encoder.out is needed for an encoder of kind tiny_clip (its folder)")
     from route2step.alignment.encoders import train_world_encoder
     from route2step.alignment.espa import profile_espa_config
-    if cfg.settings.world is None: raise ValueError(f"{cfg.path}: the tiny_clip encoder trains on the embedded world, and the profile has no 'world:' section")
+    if cfg.settings.world is None: raise ValueError(f"{cfg.path or cfg.name}: the tiny_clip encoder trains on the embedded world, and the profile has no 'world:' section")
     s = train_world_encoder(under(root, cfg.settings.world.out), under(root, e.out), epochs=epochs or e.epochs, stride=e.stride,
                             width=e.frame_width, height=e.frame_height, seed=e.seed, route_weight=e.route_weight,
                             route_smoothing=e.route_smoothing, tau=profile_espa_config(cfg).tau, progress=progress, force=force)
@@ -67,7 +67,7 @@ def load_profile_encoder(root, cfg: Profile):
     from route2step.alignment.encoders import OpenClipEncoder
     need = {'tiny_clip': 'out', 'open_clip': 'checkpoint'}.get(e.kind)
     if need and not getattr(e, need):
-        raise ValueError(f"{cfg.path}: espa.encoder.{need} is needed for an encoder of kind {e.kind} (its {'folder' if need == 'out' else 'weights file'})")
+        raise ValueError(f"{cfg.path or cfg.name}: espa.encoder.{need} is needed for an encoder of kind {e.kind} (its {'folder' if need == 'out' else 'weights file'})")
     if e.kind == 'tiny_clip':
         return OpenClipEncoder.load(profile_path(root, cfg, 'espa.encoder.out', e.out, f"the trained encoder; run `route2step encoder train --profile {cfg.name}`"))
     if e.kind == 'open_clip':
@@ -240,6 +240,7 @@ def run_variants(root, cfg: Profile, *, variants: Sequence[str] | None = None, c
 
 def episode_videos(root, cfg: Profile, records, which: str | None) -> list[Path]:
     "The videos of one records file's episodes that `which` asks for (`failures` or `all`; None or `none`: none); prints where."
+    cfg = as_profile(cfg)
     if which in (None, 'none') or not Path(records).exists(): return []
     from route2step.navigation.video import profile_videos, videos_dir
     paths = profile_videos(root, cfg, records, which=which, progress=False)
