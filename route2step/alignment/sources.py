@@ -65,7 +65,7 @@ def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path
     if S.world:
         d = world_dir(root, cfg) / 'datasets' / ('RxR_embedded' if rxr else 'R2R_embedded') / split
         ep = d / f'{stem}.json.gz'
-        if not ep.exists(): raise FileNotFoundError(f"{ep}: the world has no {'RxR-format ' if rxr else ''}split {split!r} (run `route2step world --profile {cfg['profile']}`)")
+        if not ep.exists(): raise FileNotFoundError(f"{_where(cfg)}: world.out: {ep}: the world has no {'RxR-format ' if rxr else ''}split {split!r} (run `route2step world --profile {cfg['profile']}`)")
         gt = d / f'{stem}_gt.json.gz'
         return ep, gt if gt.exists() else None
     looked = []
@@ -131,7 +131,7 @@ def landmark_rxr_file(root, cfg: dict, split: str) -> Path:
     from route2step.catalog import split_from_name
     if profile_settings(cfg).world:
         p = world_dir(root, cfg) / 'datasets' / 'Landmark-RxR_embedded' / f'landmark_rxr_{split}.json'
-        if not p.exists(): raise FileNotFoundError(f"{p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
+        if not p.exists(): raise FileNotFoundError(f"{_where(cfg)}: world.out: {p}: the world has no Landmark-RxR-format annotations of {split!r} (run `route2step world --profile {cfg['profile']}`)")
         return p
     looked = []
     for r in profile_settings(cfg).dataset_roots:
