@@ -23,11 +23,8 @@ sensor:
   height: 96
   hfov_deg: 79
 # A blocked move slides along the wall (habitat-sim's allow_sliding, true in VLN-CE's R2R-CE task, false in its RxR-CE
-# tasks); a slide still counts as a collision. Measured on the 100 val_unseen episodes, MAG told the true steps: without
-# sliding most episodes end at the step limit pressed against a door jamb or a piece of furniture (64 of 100 with more
-# than 10 collisions); with sliding, the expert-path MAG of sft.seed 0 goes from SR 8% to 17%, of seed 1 from 10% to 17%.
-# False until results/ are regenerated with it (a fresh `make reproduce` of this profile takes over two hours; issue 16).
-allow_sliding: false
+# tasks); a slide still counts as a collision.
+allow_sliding: true
 # E-SPA: the paper's settings (ESPAConfig defaults) and the embedded profile's frame-text encoder, a small CLIP
 # trained on the world's train split (route2step encoder train): captions, plus E-SPA's own semantic cost of each
 # frame's true step among its route's sub-instructions at the paper's tau (route_weight), label-smoothed so that it
@@ -53,49 +50,29 @@ vision:
   learning_rate: 0.002
   stride: 2
   random_per_house: 1500
-# MIA / MAG supervised fine-tuning (route2step train): tiny Qwen2.5-VL models, language model trained from scratch and
-# the pretrained tower frozen (tower: true), on the world's train split with its step annotations (the analogue of the
-# paper's Landmark-RxR supervision), compact prompts, 56x56 frames. The tower's features are computed once per frame
-# and read from runs/embedded/features/ (cache_features), so training runs only the merger and the language model.
-# Extra states: 4 near-goal poses per episode (answer: stop) and 20 off-path poses per episode for MAG and the action
-# task (answer: the expert's chunk from there). MAG's compact prompt is the interface alone, text before frames, and
-# 4 frames from the latest 8 (interface.COMPACT; the released template shows 8 of the latest 40).
-# The appendix's optimiser settings; a from-scratch learning rate. MAG gets 4,000 steps: measured on 40 val_unseen
-# episodes, 800 steps leave it at the label prior (P(stop) 0.10 at goal frames, 0.05 mid-path; off-path first action
-# 25%), 4,000 steps separate the goal (P(stop) 0.42 vs 0.05 mid-path; off-path 29%) and MAG told the true steps reaches
-# SR 9% on the 100 val_unseen episodes, where it had 0. MIA gets 3,000 steps: measured on 30 val_unseen episodes (346
-# frames), 450 steps copy a sub-instruction exactly in 7.8% of replies (strict on-path accuracy 37.6%), 3,000 steps in
-# 60.1% (58.7%). The unified baseline gets as many samples as MIA and MAG together (the same budget).
-# Wall-contact states (wall_contact): 10 per episode for MAG and the action task, walked from a random expert frame on a
-# random heading until a move is blocked (at most 40 moves), answered with the expert's chunk from the expert's pose.
-# Measured on the 100 val_unseen episodes, MAG told the true steps (sft.seed 0): expert path SR 8% -> 11% without
-# sliding, 17% -> 19% with it; after the on-policy round 6% -> 14% without sliding, 19% with it (20% rolled out sliding).
-# Off (no wall_contact key) until results/ are regenerated with it, with allow_sliding.
-# With wall contacts, sliding and MAG told the true steps (SR 19% at 4,000 steps), measured and left as they are: 8,000
-# steps 16% (its train loss still falling, 0.25 at the end), 8 of the latest 40 frames 18%, the tower trained 9%.
-# Then one on-policy round (route2step.on_policy) for MAG and the unified baseline alike: rolled out on every 4th train
-# episode (MAG told the true steps), every visited state labelled with the expert's chunk, 1,500 more steps on D_E and
-# those states. Measured on the 100 val_unseen episodes, MAG told the true steps: SR 9% -> 17%, collisions 50.6 -> 21.4
-# per episode (retrained in a later session, without sliding: SR 8% -> 6%, collisions 57.8 -> 30.4; one seed's draw moves
-# SR by several points). Measured and left off: a second round (SR 10%, collisions 18.8), and the expert taking half the decisions
-# of the rollouts (expert_share 0.5: SR 13%, collisions 50.6, the wall states are no longer visited).
+# MIA / MAG / unified training (route2step train): the recurrent backbone (modules.recurrent, nbs/34_recurrent), VLN-CE's small
+# CMA-style policies: a CNN per 64x48 RGB frame, a GRU over the text, two GRUs over the episode (MAG: over the active step), the
+# previous action as an input, STOP weighted 5x. Trained by teacher forcing on the world's train split with its step
+# annotations (the analogue of the paper's Landmark-RxR supervision), plus DART-style noisy expert rollouts for MAG and the
+# unified policy (noisy_expert: the expert's action replaced by a random one with probability 0.2, every state labelled with
+# the expert's), then on-policy rounds (DAgger on the states the policy visits, MAG told the true steps). Budgets are optimiser
+# steps of `batch_size` sequences (MAG's are one step each, the others whole episodes), never wall-clock time.
+# Settings chosen on val_seen (the held-out houses' val_unseen is only evaluated). The tiny Qwen2.5-VL (backbone qwen2_5_vl)
+# is the smoke profile's; its embedded results before this profile moved to the recurrent backbone are in the git history.
 sft:
   stages: [mia, mag, unified]
+  backbone: recurrent
   template: compact
   alignment: ground-truth
-  size: embedded
-  image_size: 56
   frame_width: 64
   frame_height: 48
   seed: 0
-  tower: true
-  cache_features: true
-  near_goal: {per_route: 4}
-  off_path: {per_route: 20}
-  on_policy: {rounds: 1, episode_stride: 4, max_steps: 1500, learning_rate: 0.0005, expert_share: 0.0}
-  mia: {max_steps: 3000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 4000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 7000, batch_size: 32, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  recurrent: {hidden: 256, stop_weight: 5.0}
+  noisy_expert: {noise: 0.2, stride: 1, horizon: 2.0}
+  on_policy: {rounds: 2, episode_stride: 4, max_steps: 300, learning_rate: 0.0005}
+  mia: {max_steps: 600, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  mag: {max_steps: 800, batch_size: 64, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 800, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
@@ -105,9 +82,9 @@ variants:
   rollout_episodes: 40
   rollouts: {n_rollouts: 3, temperature: 0.5, horizon_factor: 2.0, horizon_pad: 6}
   replay: 1.0
-  finetune: {max_steps: 48, batch_size: 32, learning_rate: 0.0005, save_steps: 24, logging_steps: 10}
+  finetune: {max_steps: 150, batch_size: 32, learning_rate: 0.0005, save_steps: 50, logging_steps: 10}
   eval_split: val_unseen
-  eval_episodes: 100
+  eval_episodes: 200
   max_steps: 120
   workers: 2
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor

@@ -561,7 +561,8 @@ def stage_settings(cfg: dict, module: str) -> dict:
             'near_goal': written('near_goal'), 'off_path': written('off_path'), 'stop_within': float(pick('stop_within')),
             'noisy_expert': written('noisy_expert'),
             # a key only when set, so that the stages trained before this option keep their key
-            **({'wall_contact': wc} if (wc := written('wall_contact')) else {})}
+            **({'wall_contact': wc} if (wc := written('wall_contact')) else {}),
+            **({'backbone': S.backbone, 'recurrent': raw.get('recurrent') or {}} if S.backbone != 'qwen2_5_vl' else {})}
 
 def setting_field(cfg, module: str, name: str) -> str:
     "The dotted path of the field `module`'s setting `name` comes from: `sft.<module>.<name>` when the module sets it, else `sft.<name>`."

@@ -153,6 +153,7 @@ def run_on_policy_rounds(root, cfg: dict, module: str, out_dir, *, progress: boo
     from route2step.alignment.sources import load_profile_split, split_alignments, env_factory, profile_frame_source
     from route2step.navigation.evaluate import evaluate
     from route2step.modules.models import load_local
+    from route2step.modules.recurrent import is_recurrent_checkpoint, train_recurrent_module, recurrent_settings
     from route2step.navigation.variants import variant_settings
     root, out = Path(root), Path(out_dir)
     op, st = on_policy_settings(cfg, module), stage_settings(cfg, module)
@@ -191,14 +192,19 @@ def run_on_policy_rounds(root, cfg: dict, module: str, out_dir, *, progress: boo
         finally: env.close()
         write_samples(new, rd / 'samples.jsonl')
         states += new
-        model, proc = load_local(out / 'final')
         fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
         samples = expert + states
-        features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
-        if features is not None: cache_sample_features(features, samples, progress)
         train = {**st['train'], 'max_steps': op.max_steps, 'learning_rate': op.learning_rate}
-        try: res = train_sft(model, proc, samples, fs, rd, TrainConfig(seed=st['seed'], **train), template=template, progress=progress, features=features)
-        finally: fs.close()
+        if is_recurrent_checkpoint(out / 'final'):         # the recurrent backbone: the rollouts as sequences (modules.recurrent)
+            try: train_recurrent_module(samples, [], module, fs, rd, TrainConfig(seed=st['seed'], **train), recurrent_settings(cfg), template,
+                                        base=out / 'final', progress=progress)
+            finally: fs.close()
+        else:
+            model, proc = load_local(out / 'final')
+            features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
+            if features is not None: cache_sample_features(features, samples, progress)
+            try: res = train_sft(model, proc, samples, fs, rd, TrainConfig(seed=st['seed'], **train), template=template, progress=progress, features=features)
+            finally: fs.close()
         _replace_final(rd / 'final', out)
         scored = [x for x in recs if not x.get('excluded')]
         rec['rounds'].append({'round': r, 'episodes': len(mine), 'SR': 100.0 * float(np.mean([x['SR'] for x in scored])) if scored else None,

@@ -44,17 +44,16 @@ def make_transfer_agent(policy: str, with_mia: bool, models_dir, template: str =
     (`cache_features`: each distinct frame through the frozen tower once, see `models.LocalBackend`)."""
     from route2step.navigation.variants import use_one_cpu_thread
     use_one_cpu_thread()
-    from route2step.modules.models import LocalBackend, MIA, UnifiedPolicy
+    from route2step.modules.recurrent import load_module
     from route2step.modules.interface import TEMPLATES
     from route2step.navigation.agent import PolicyAgent, InjectedPolicyAgent
     m, t = Path(models_dir), TEMPLATES[template]
     for c in [policy] + ([mia] if with_mia else []):
         if not (m / c / 'final' / 'config.json').exists():
             raise FileNotFoundError(f"transfer: checkpoint {m / c / 'final'} is missing (run `route2step train` / `route2step variants`)")
-    load = lambda c: LocalBackend.from_path(m / c / 'final', cache_features=cache_features)
-    frozen = UnifiedPolicy(load(policy), t)
+    frozen = load_module(m / policy / 'final', 'unified', t, cache_features)      # either backbone (modules.recurrent)
     if not with_mia: return PolicyAgent(frozen)
-    return InjectedPolicyAgent(frozen, MIA(load(mia), t))
+    return InjectedPolicyAgent(frozen, load_module(m / mia / 'final', 'mia', t, cache_features))
 
 def transfer_path(eval_dir, policy: str, with_mia: bool) -> Path:
     "Where a setting's records go; the corrected unified policy alone is the `unified` variant, whose records are shared."

@@ -18,12 +18,12 @@ from ..layout import run_layout, profile_settings
 from ..alignment.sources import split_and_alignments
 
 # %% auto #0
-__all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant', 'checkpoints_needed',
-           'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread', 'make_mag_policy',
-           'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config', 'train_checkpoint',
-           'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent',
-           'released_backend', 'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used',
-           'variant_table', 'ordering']
+__all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'CHECKPOINT_MODULES', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
+           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread',
+           'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config',
+           'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress',
+           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'released_models_dir',
+           'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -54,6 +54,8 @@ RELEASED_METHOD = 'released'   # the paper's released MIA and MAG under their ow
 # which sample sets fine-tune each correction checkpoint: (base checkpoint, rollout sample sets)
 CHECKPOINTS = {'mia+S': ('mia', ('D_S',)), 'mag+A': ('mag', ('D_A',)), 'mag+A_implicit': ('mag', ('D_A_implicit',)),
                'mag+G': ('mag', ('DAgger',)), 'unified+SG': ('unified', ('unified',))}
+
+CHECKPOINT_MODULES = {'mia+S': 'mia', 'mag+A': 'mag', 'mag+A_implicit': 'mag', 'mag+G': 'mag', 'unified+SG': 'unified'}   # which module each is
 
 def checkpoints_needed(names: Sequence[str]) -> list[str]:
     "The checkpoints the named variants use, initialisations first."
@@ -104,31 +106,31 @@ def make_mag_policy(checkpoint, template: str = 'compact', cache_features: bool 
     """MAG from a local checkpoint (one CPU thread: rollout and evaluation workers run side by side); with
     `cache_features` its frozen tower sees each distinct frame once."""
     use_one_cpu_thread()
-    from route2step.modules.models import LocalBackend, MAG
+    from route2step.modules.recurrent import load_module
     from route2step.modules.interface import TEMPLATES
-    return MAG(LocalBackend.from_path(checkpoint, cache_features=cache_features), TEMPLATES[template])
+    return load_module(checkpoint, 'mag', TEMPLATES[template], cache_features)
 
 def make_unified_agent(checkpoint, template: str = 'compact', cache_features: bool = False):
     "The unified baseline's agent from a local checkpoint (one CPU thread; `cache_features`: see `make_mag_policy`)."
     use_one_cpu_thread()
-    from route2step.modules.models import LocalBackend, UnifiedPolicy
+    from route2step.modules.recurrent import load_module
     from route2step.modules.interface import TEMPLATES
     from route2step.navigation.agent import PolicyAgent
-    return PolicyAgent(UnifiedPolicy(LocalBackend.from_path(checkpoint, cache_features=cache_features), TEMPLATES[template]))
+    return PolicyAgent(load_module(checkpoint, 'unified', TEMPLATES[template], cache_features))
 
 def make_variant_agent(variant: str, models_dir, template: str = 'compact', cache_features: bool = False):
     "The agent of a variant (its checkpoints under `models_dir`; `cache_features`: see `make_mag_policy`)."
     use_one_cpu_thread()
-    from route2step.modules.models import LocalBackend, MIA, MAG, UnifiedPolicy
+    from route2step.modules.recurrent import load_module
     from route2step.modules.interface import TEMPLATES
     from route2step.navigation.agent import Route2StepAgent, PolicyAgent
     v, m, t = VARIANTS[variant], Path(models_dir), TEMPLATES[template]
     for c in (v.mia, v.mag, v.unified):
         if c and not (m / c / 'final' / 'config.json').exists():
             raise FileNotFoundError(f"variant {variant}: checkpoint {m / c / 'final'} is missing (run `route2step variants` first)")
-    load = lambda c: LocalBackend.from_path(m / c / 'final', cache_features=cache_features)
+    load = lambda c, module: load_module(m / c / 'final', module, t, cache_features)   # either backbone (modules.recurrent)
     if v.unified: return make_unified_agent(m / v.unified / 'final', template, cache_features)
-    return Route2StepAgent(MIA(load(v.mia), t), MAG(load(v.mag), t),
+    return Route2StepAgent(load(v.mia, 'mia'), load(v.mag, 'mag'),
                            fixed_normal=v.fixed_normal)
 
 def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | None = None) -> dict:
@@ -189,8 +191,19 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
         return json.loads(h.read_text())
     samples = finetune_samples(new, expert, seed=st['seed'], replay=V['replay'])
-    model, proc = load_local(base_dir / 'final')
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
+    from route2step.modules.recurrent import is_recurrent_checkpoint, train_recurrent_module, recurrent_settings
+    if is_recurrent_checkpoint(base_dir / 'final'):       # the recurrent backbone: the samples as sequences (modules.recurrent)
+        from route2step.alignment.sources import split_and_alignments
+        sp, al = split_and_alignments(root, cfg, 'train')
+        try: train_recurrent_module(samples, [], CHECKPOINT_MODULES[name], fs, out, finetune_config(cfg, st['seed']), recurrent_settings(cfg),
+                                    TEMPLATES[st['template']], trajectories=sp.trajectories, alignments=al, base=base_dir / 'final', progress=progress)
+        finally: fs.close()
+        hist = json.loads(h.read_text())
+        hist.update({'key': key, 'correction_samples': len(new), 'replay_samples': len(samples) - len(new)})
+        h.write_text(json.dumps(hist, indent=1))
+        return hist
+    model, proc = load_local(base_dir / 'final')
     features = None
     if st['cache_features'] and all(s.get('frames') for s in samples):   # rollout frames are poses in the embedded world
         from route2step.modules.sft import profile_feature_store, cache_sample_features

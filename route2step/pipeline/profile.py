@@ -102,7 +102,7 @@ def profile_schema():
     other default is written here, once: the modules read their settings from the checked profile
     (`layout.profile_settings`), not from the mapping."""
     pd = need_pydantic()
-    from route2step.modules import sft, vision, interface, models
+    from route2step.modules import sft, vision, interface, models, recurrent
     from route2step.navigation import on_policy, rollouts, run_report, variants
     from route2step.alignment import espa
     from route2step.world import worlds
@@ -133,8 +133,12 @@ def profile_schema():
                      "sft.mag / sft.unified: as sft.mia, plus on_policy.", empty=no_empty())
     Eval = section('ModuleEval', {k: (a, d, Pos) for k, (a, d) in keyword_fields(sft.eval_mia_on_path, ('stride', 'max_episodes')).items()},
                    "The module_training notebook's evaluation frames (sft.eval_mia_on_path's keywords).")
+    Recurrent = section('Recurrent', dataclass_fields(recurrent.RecurrentSettings),
+                        "The recurrent backbone's size and loss (modules.recurrent.RecurrentSettings); its steps are each module's max_steps.")
     Sft = section('Sft', {
         'stages': (list[Literal[MODULES]], []),
+        'backbone': (Literal[recurrent.BACKBONES], 'qwen2_5_vl', {'description': "'recurrent' (VLN-CE-style GRU policies) or 'qwen2_5_vl' (tiny Qwen2.5-VL)"}),
+        'recurrent': (Recurrent, Recurrent()),
         'template': (Literal[tuple(interface.TEMPLATES)], 'compact'),
         'alignment': (Optional[Literal['ground-truth', 'espa']], None, {'description': "'ground-truth' or 'espa' (left out: ground-truth with a world, else espa)"}),
         'size': (Literal[tuple(models.TINY_SIZES)], 'embedded'),

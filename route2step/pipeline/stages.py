@@ -159,18 +159,26 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
     out.mkdir(parents=True, exist_ok=True)
     main_rank = int(os.environ.get('RANK', '0')) == 0   # under torchrun only rank 0 writes files
     if main_rank: write_samples(samples, out / 'samples.jsonl')
-    if base: model, proc = load_local(base)
-    else: model, proc = build_tiny(texts, st['size'], seed=st['seed'], image_size=st['image_size'],
-                                   tower=tower_path(root, cfg) if st['tower'] else None)
     fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-    features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
-    if features is not None: cache_sample_features(features, samples, progress)
-    res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress,
-                    features=features)
-    fs.close()
+    if st.get('backbone') == 'recurrent':                  # VLN-CE-style recurrent policies (modules.recurrent), trained on sequences
+        from route2step.modules.recurrent import train_recurrent_module, recurrent_settings
+        try: res = train_recurrent_module(samples, texts, module, fs, out, TrainConfig(seed=st['seed'], **st['train']), recurrent_settings(cfg),
+                                          template, base=base, progress=progress)
+        finally: fs.close()
+        parameters = res['parameters']
+    else:
+        if base: model, proc = load_local(base)
+        else: model, proc = build_tiny(texts, st['size'], seed=st['seed'], image_size=st['image_size'],
+                                       tower=tower_path(root, cfg) if st['tower'] else None)
+        features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
+        if features is not None: cache_sample_features(features, samples, progress)
+        res = train_sft(model, proc, samples, fs, out, TrainConfig(seed=st['seed'], **st['train']), template=template, progress=progress,
+                        features=features)
+        fs.close()
+        parameters = sum(p.numel() for p in model.parameters())
     h = json.loads(done.read_text()) if done.exists() else {}
     if h and main_rank:
-        h.update({'stage': key, **data_key, 'parameters': sum(p.numel() for p in model.parameters())})
+        h.update({'stage': key, **data_key, 'parameters': parameters})
         done.write_text(json.dumps(h, indent=1))
     if op is not None and not distributed: h = run_on_policy_rounds(root, cfg, module, out, progress=progress)
     elif op is not None and main_rank:

@@ -18,8 +18,8 @@ from ..core import (FORWARD_STEP_M, TURN_ANGLE_DEG, STOP, MOVE_FORWARD, TURN_LEF
 
 # %% auto #0
 __all__ = ['require', 'load_mesh', 'NavGrid', 'build_navgrid', 'snap', 'distance_field', 'geodesic_distance', 'field_value',
-           'sample_nodes', 'largest_component', 'canonical_heading', 'floor_height', 'move_batch', 'move',
-           'greedy_action', 'follow', 'topdown', 'draw_path', 'draw_points']
+           'sample_nodes', 'largest_component', 'canonical_heading', 'floor_height', 'move_kernel', 'move_batch',
+           'move', 'greedy_action', 'follow', 'topdown', 'draw_path', 'draw_points']
 
 # %% ../../nbs/11_navgrid.ipynb #1d9a2d8d
 def require(module: str, extra: str):
@@ -262,14 +262,83 @@ def _slide_batch(g: NavGrid, p0, f, distance: float, n: int):
         stuck |= ~done
     return cur, hit
 
-def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M, substep: float = 0.025, sliding: bool = False):
-    "Vectorised `move` of M agents: (new positions (M, 3), collided (M,)); `sliding`: along what blocks them (see above)."
+def _move_kernel(heights, index, x0, z0, res, max_step, p0, f, distance, n, sliding, moves):
+    """The substep loop of `move_batch` for each agent in turn, in the same floating-point operations (compiled by numba):
+    `moves` moves in a row, each from where the last one ended; (positions (moves, M, 3), collided (moves, M))."""
+    K, NX, NZ = heights.shape
+    M = p0.shape[0]
+    out = np.empty((moves, M, 3)); hits = np.zeros((moves, M), np.bool_)
+    ds = distance / n
+    for r in range(moves * M):
+        w, m = r // M, r % M
+        src = p0[m] if w == 0 else out[w - 1, m]
+        px, pz = src[0], src[2]
+        fx, fz = f[m, 0], f[m, 2]
+        cx, cy, cz = src[0], src[1], src[2]
+        hit, stuck = False, False
+        larger_x = abs(fx) >= abs(fz)
+        for s in range(1, n + 1):
+            done = stuck
+            for k in range(3 if sliding else 1):
+                if k == 0: dx, dz = fx, fz
+                elif (k == 1) == larger_x: dx, dz = fx, 0.0
+                else: dx, dz = 0.0, fz
+                if k == 0 and not hit:
+                    t = distance * s / n
+                    qx, qz = px + fx * t, pz + fz * t
+                else:
+                    qx, qz = cx + dx * ds, cz + dz * ds
+                # the walkable layer within a step of the agent's height at the substep's cell (_layer_near)
+                i, j = np.int64(np.rint((qx - x0) / res)), np.int64(np.rint((qz - z0) / res))
+                y = np.nan
+                if i >= 0 and j >= 0 and i < NX and j < NZ:
+                    best, kb = np.inf, 0
+                    for kk in range(K):
+                        d = abs(heights[kk, i, j] - cy)
+                        if d != d: d = np.inf
+                        if d < best: best, kb = d, kk
+                    if best <= max_step: y = heights[kb, i, j]
+                free = y == y
+                if not sliding:                       # without sliding: the first blocked substep ends the move
+                    if not free: hit = True
+                    if not hit: cx, cy, cz = qx, y, qz
+                    continue
+                ok = (not done) and free and (abs(dx) + abs(dz) > 1e-12)
+                if k == 0 and (not done) and (not ok): hit = True
+                if ok: cx, cy, cz = qx, y, qz
+                done = done or ok
+            stuck = stuck or (not done)
+        out[w, m, 0], out[w, m, 1], out[w, m, 2] = cx, cy, cz
+        hits[w, m] = hit
+    return out, hits
+
+_KERNEL = None
+
+def move_kernel():
+    "`_move_kernel` compiled by numba (cached on disk), or None when numba is not installed (the numpy code then runs)."
+    global _KERNEL
+    if _KERNEL is None:
+        try: import numba
+        except ImportError: _KERNEL = False
+        else: _KERNEL = numba.njit(cache=True)(_move_kernel)
+    return _KERNEL or None
+
+def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M, substep: float = 0.025, sliding: bool = False,
+               compiled: bool | None = None):
+    """Vectorised `move` of M agents: (new positions (M, 3), collided (M,)); `sliding`: along what blocks them (see above).
+    `compiled`: through `move_kernel` (None: when numba is installed), else the numpy code; both give the same bits."""
     p0 = np.atleast_2d(np.asarray(positions, dtype=float))
     # headings are rounded to 1e-9 rad: a heading read back from a quaternion differs from the original by ~1e-16,
     # which must not decide on which side of a cell boundary a substep lands (replays must be exact)
     h = canonical_heading(np.broadcast_to(np.asarray(headings, dtype=float), (len(p0),)))
     f = np.stack([-np.sin(h), np.zeros_like(h), -np.cos(h)], 1)
     n = max(1, int(math.ceil(distance / substep)))
+    kernel = move_kernel() if compiled is not False else None
+    if compiled and kernel is None: raise ImportError("move_batch(compiled=True) needs numba (pip install 'route2step[world]')")
+    if kernel is not None:
+        out, hits = kernel(g.heights, g.index, float(g.x0), float(g.z0), float(g.res), float(g.max_step), np.ascontiguousarray(p0),
+                           np.ascontiguousarray(f), float(distance), n, bool(sliding), 1)
+        return out[0], hits[0]
     if sliding: return _slide_batch(g, p0, f, distance, n)
     cur = p0.copy()
     blocked = np.zeros(len(p0), bool)
@@ -297,14 +366,21 @@ def _heading_scores(g: NavGrid, field, pos, heading, step, turn, lookahead):
     # can move a sample across a cell boundary)
     hs = canonical_heading(heading + ks * turn)
     p = np.repeat(np.asarray(pos, float)[None], len(ks), 0)
+    kernel = move_kernel()
+    if kernel is not None:                              # every heading's look-ahead moves in one compiled call
+        f = np.stack([-np.sin(hs), np.zeros_like(hs), -np.cos(hs)], 1)
+        Q, HIT = kernel(g.heights, g.index, float(g.x0), float(g.z0), float(g.res), float(g.max_step), p, f, float(step),
+                        max(1, int(math.ceil(step / 0.025))), False, int(lookahead))
     alive = np.ones(len(ks), bool); first_moved = None
-    v = np.full(len(ks), np.inf)
+    P = []
     for s in range(lookahead):
-        q, hit = move_batch(g, p, hs, step)
+        q, hit = (Q[s], HIT[s]) if kernel is not None else move_batch(g, p, hs, step, compiled=False)
         if s == 0: first_moved = np.linalg.norm(q - p, axis=1) > 0.05
         p = np.where(alive[:, None], q, p)
-        v = np.minimum(v, field_value(g, field, p))      # the closest the heading gets within the lookahead
+        P.append(p)
         alive &= ~hit
+    # the closest each heading gets within the lookahead
+    v = field_value(g, field, np.concatenate(P)).reshape(lookahead, len(ks)).min(0)
     v[~first_moved] = np.inf
     return ks, hs, v
 

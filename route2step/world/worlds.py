@@ -250,7 +250,7 @@ class WorldPreset:
 
 WORLD_PRESETS = {
     'smoke': WorldPreset(2, 1, 6, 2, 6, 1, 0.5),
-    'embedded': WorldPreset(16, 4, 40, 4, 25, 2, 0.35),
+    'embedded': WorldPreset(16, 4, 40, 4, 50, 2, 0.35),   # 50 routes x 2 instructions x 4 held-out houses: 200 val_unseen episodes
     'large': WorldPreset(64, 12, 100, 8, 50, 2, 0.35),
 }
 SPLITS = ('train', 'val_seen', 'val_unseen')
