@@ -27,12 +27,16 @@ help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
 
 $(BIN)/python:
+	@date +%s > $(VENV).install-started 2>/dev/null || true
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --upgrade 'pip>=24'
 
 $(STAMP): setup.py settings.ini requirements/known-good.txt | $(BIN)/python
 	@echo "installing route2step[$(EXTRAS)] into $(VENV) (pinned by requirements/known-good.txt; log: $(PIPLOG))"
-	@$(PIP) install -c requirements/known-good.txt -e ".[$(EXTRAS)]" > $(PIPLOG) 2>&1 || { tail -30 $(PIPLOG); exit 1; }
+	@t0=$$(cat $(VENV).install-started 2>/dev/null || date +%s); \
+	$(PIP) install -c requirements/known-good.txt -e ".[$(EXTRAS)]" > $(PIPLOG) 2>&1 || { tail -30 $(PIPLOG); exit 1; }; \
+	t1=$$(date +%s); rm -f $(VENV).install-started; \
+	echo "{\"seconds\": $$((t1 - t0)), \"finished_epoch\": $$t1, \"finished_utc\": \"$$(date -u -d @$$t1 +%Y-%m-%dT%H:%M:%SZ)\", \"extras\": \"$(EXTRAS)\"}" > $(VENV)/install-time.json
 	@touch $@
 
 venv: $(STAMP)  ## create .venv and install the package with the dev tools and the embedded world

@@ -57,8 +57,13 @@ vision:
 # unified policy (noisy_expert: the expert's action replaced by a random one with probability 0.2, every state labelled with
 # the expert's), then on-policy rounds (DAgger on the states the policy visits, MAG told the true steps). Budgets are optimiser
 # steps of `batch_size` sequences (MAG's are one step each, the others whole episodes), never wall-clock time.
-# Settings chosen on val_seen (the held-out houses' val_unseen is only evaluated). The tiny Qwen2.5-VL (backbone qwen2_5_vl)
-# is the smoke profile's; its embedded results before this profile moved to the recurrent backbone are in the git history.
+# Settings chosen on val_seen (64 episodes of the train houses; the held-out houses' val_unseen is only evaluated), measured
+# with this profile's world on 23 Dec: MAG told the true steps, 800 steps of expert + DART sequences: val_seen SR 14.1%
+# (39.5 collisions per episode; its rollouts on train episodes 11.9%); after two on-policy rounds of 320 train episodes each
+# (300 steps each): val_seen SR 29.7%, 1.9 collisions (train rollouts 11.9% -> 28.7%), so the rounds are kept and a third
+# added. MIA, strict on-path accuracy on val_seen (every 2nd frame, 1,569 queries): 600 steps 80.7%, 1,500 steps 85.8%;
+# 1,200 steps here to keep the run within its time. The tiny Qwen2.5-VL (backbone qwen2_5_vl) is the smoke profile's; its
+# embedded results before this profile moved to the recurrent backbone are in the git history.
 sft:
   stages: [mia, mag, unified]
   backbone: recurrent
@@ -69,14 +74,14 @@ sft:
   seed: 0
   recurrent: {hidden: 256, stop_weight: 5.0}
   noisy_expert: {noise: 0.2, stride: 1, horizon: 2.0}
-  on_policy: {rounds: 2, episode_stride: 4, max_steps: 300, learning_rate: 0.0005}
-  mia: {max_steps: 600, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  on_policy: {rounds: 3, episode_stride: 4, max_steps: 300, learning_rate: 0.0005}
+  mia: {max_steps: 1200, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   mag: {max_steps: 800, batch_size: 64, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 800, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  unified: {max_steps: 600, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
   eval: {stride: 4, max_episodes: 30}
 # Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
 # Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on all 100 val_unseen episodes with a 120-step limit
+# from the expert-path ones (D_E replay 1:1); evaluation on all 200 val_unseen episodes with a 120-step limit
 # (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
 variants:
   rollout_episodes: 40
@@ -90,9 +95,8 @@ variants:
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
 # size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
 # protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on
-# one task with 3 trials per method (frozen unified, + MIA, Route2Step). A fresh `make reproduce` no longer fits the
-# hour on 2 CPU cores: the training lengths that let the tiny models learn (above) cost more than an hour by themselves
-# (measured times of every stage in results/bench/reproduce.json).
+# one task with 3 trials per method (frozen unified, + MIA, Route2Step). Measured times of every stage of a fresh run:
+# results/bench/reproduce.json.
 deploy:
   split: val_unseen
   tasks: 3

@@ -117,7 +117,8 @@ def cmd_variants(args) -> int:
 
 def cmd_evaluate(args) -> int:
     stages.run_evaluate(*repo_and_profile(args), variants=args.variant, shard=parse_shard(args.shard), workers=args.workers,
-                    split=args.split, dataset=args.dataset, videos=args.video, progress=not args.quiet)
+                    split=args.split, dataset=args.dataset, videos=args.video, progress=not args.quiet,
+                    world=under(Path.cwd(), args.world) if args.world else None)
     return 0
 
 def cmd_transfer(args) -> int:
@@ -326,6 +327,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also write episode videos (replayed from the records) into <run_dir>/videos/<variant>/: none (default), "
                          "the failed episodes, or all")
     ev.add_argument('--dataset', choices=('r2r', 'rxr'), default='r2r', help="r2r, or rxr: the same split of RxR-CE (English guide episodes; records in eval/rxr/)")
+    ev.add_argument('--world', metavar='DIR', help="another generated world (`route2step world --seed N --out DIR`): the profile's "
+                    "trained agents on its episodes, records in <run_dir>/worlds/<DIR's name>/eval/ (new houses: generalisation)")
     ev.add_argument('--quiet', action='store_true')
     ev.set_defaults(func=cmd_evaluate)
 

@@ -23,7 +23,7 @@ __all__ = ['NOTEBOOK_REQUIRES', 'NOTEBOOK_NEEDS_FILES', 'NOT_INPUTS', 'paper_not
            'downstream', 'reproduce_lanes', 'recorded_seconds', 'longest_first', 'log_file', 'log_tail',
            'run_side_by_side', 'lane_env', 'TreeMemory', 'clear_outputs', 'run_stages', 'real_data_preflight',
            'file_states', 'notebook_key', 'write_stamp', 'stamp_holds', 'notebook_outputs', 'run_notebooks',
-           'record_reproduce', 'reproduce']
+           'calibration_workload', 'install_record', 'record_reproduce', 'reproduce']
 
 # %% ../../nbs/86_reproduce.ipynb #7709f478
 NOTEBOOK_REQUIRES = {'embedded_world': ['world'], 'espa_alignment': ['world', 'espa'], 'mapping_accuracy': ['world'],
@@ -146,7 +146,8 @@ def profile_stages(root, cfg: Profile) -> Pipeline:
               after=['world'], outputs=queries())
     for m in modules:
         stage(f'train {m}', lambda f, m=m: st.run_train(root, cfg, m, force=f, progress=False), 'train', '--module', m,
-              after=declared(['world', 'vision', 'espa train']), forcible=True, outputs=[L.models / m])
+              after=declared(['world', 'espa train'] + (['vision'] if P.sft.tower else [])), forcible=True,   # the recurrent backbone has no tower
+              outputs=[L.models / m])
     trained = [f'train {m}' for m in modules]
     corrections = []
     if variants:
@@ -484,6 +485,38 @@ def run_notebooks(root, cfg: dict, nbs: Sequence[Path], lanes: int, timings: dic
     print(f"all {len(nbs)} notebook(s) done in {time.time() - t_all:.1f} s" + (f" ({n_cached} cached)" if n_cached else ''))
     return 0
 
+def calibration_workload(repeats: int = 3) -> dict:
+    """A fixed CPU workload, timed on one thread in the same run as the stages, so that a slow day shows as a ratio beside
+    the total: float64 matrix products and a small convolutional network's forward and backward passes on fixed data
+    (the best of `repeats`). Its seconds on two days divide as the machine's speed did."""
+    import numpy as np
+    a = np.random.default_rng(0).standard_normal((384, 384))
+    def work():
+        t0 = time.perf_counter()
+        x = a
+        for _ in range(40): x = np.tanh(x @ a / 20.0)
+        try:
+            import torch
+            n = torch.get_num_threads(); torch.set_num_threads(1)
+            try:
+                g = torch.Generator().manual_seed(0)
+                net = torch.nn.Sequential(torch.nn.Conv2d(3, 16, 5, 2, 2), torch.nn.ReLU(), torch.nn.Conv2d(16, 32, 3, 2, 1), torch.nn.ReLU(),
+                                          torch.nn.Flatten(), torch.nn.LazyLinear(4))
+                xb = torch.rand((64, 3, 48, 64), generator=g)
+                for _ in range(10): net(xb).sum().backward()
+            finally: torch.set_num_threads(n)
+        except ImportError: pass
+        return time.perf_counter() - t0
+    best = min(work() for _ in range(repeats))
+    return {'seconds': round(best, 3), 'workload': '40 tanh(384x384 @ 384x384) float64 + 10 forward/backward passes of a 2-conv net on 64 RGB 64x48 frames, one thread, best of 3'}
+
+def install_record() -> dict | None:
+    "What `make venv` recorded of its install in `<venv>/install-time.json` (seconds, finished_epoch, finished_utc), or None."
+    p = Path(sys.prefix) / 'install-time.json'
+    if not p.exists(): return None
+    try: return json.loads(p.read_text())
+    except (json.JSONDecodeError, OSError): return None
+
 def record_reproduce(root, cfg: dict, timings: dict, total: float, fresh: bool = True, lanes: int = 1,
                      tree_peak_mib: float | None = None) -> Path:
     """Write the wall time of every stage and notebook of this run and its peak memory: to `<results_dir>/bench/reproduce.json`
@@ -493,8 +526,15 @@ def record_reproduce(root, cfg: dict, timings: dict, total: float, fresh: bool =
     largest = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
     mem = {'peak_rss_mib': round(max(largest, tree_peak_mib or 0), 1), 'largest_process_rss_mib': round(largest, 1)}
     if tree_peak_mib: mem['peak_rss_note'] = 'peak of every process of the run together (sampled each second), side-by-side stages included'
+    inst, extra = install_record(), {}
+    if inst:   # `make reproduce` on a fresh clone installs first: its install belongs to this run when it ended just before the run began
+        started = time.time() - total
+        same = abs(started - float(inst.get('finished_epoch', 0))) < 120
+        extra = {'install_seconds': inst.get('seconds'), 'install_finished_utc': inst.get('finished_utc'), 'install_in_this_run': same,
+                 **({'total_with_install_seconds': round(total + float(inst['seconds']), 1)} if same else {})}
+    extra['calibration'] = calibration_workload()
     return write_bench('reproduce' if fresh else 'reproduce_rerun',
-                       {'profile': cfg['profile'], 'fresh': fresh, 'lanes': lanes, 'total_seconds': round(total, 1), **mem,
+                       {'profile': cfg['profile'], 'fresh': fresh, 'lanes': lanes, 'total_seconds': round(total, 1), **extra, **mem,
                         'seconds': timings}, out_dir=Path(root) / cfg['results_dir'] / 'bench',
                        goals={'total_seconds': ('<= 3600 for embedded, <= 600 for smoke, from a fresh clone' if fresh else
                                                 'fast: stages and notebooks whose inputs are unchanged are not recomputed')},

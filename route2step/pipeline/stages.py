@@ -14,8 +14,8 @@ from .profile import Profile, as_profile
 
 # %% auto #0
 __all__ = ['run_world', 'run_encoder', 'load_profile_encoder', 'run_espa', 'run_perturb', 'train_stage', 'run_vision',
-           'run_train', 'run_rollouts', 'run_variants', 'episode_videos', 'run_evaluate', 'run_transfer', 'run_video',
-           'run_report', 'run_trials']
+           'run_train', 'run_rollouts', 'run_variants', 'episode_videos', 'profile_on_world', 'run_evaluate',
+           'run_transfer', 'run_video', 'run_report', 'run_trials']
 
 # %% ../../nbs/85_stages.ipynb #5d65abfd
 def run_world(root, cfg: Profile | None = None, *, preset: str | None = None, seed: int | None = None, out=None,
@@ -255,11 +255,37 @@ def episode_videos(root, cfg: Profile, records, which: str | None) -> list[Path]
     print(f"  videos ({which}): {len(paths)} in {shown(videos_dir(records), root)}/", flush=True)
     return paths
 
+def profile_on_world(root, cfg: Profile, world) -> Profile:
+    """Profile `cfg` pointed at another embedded world (a folder `route2step world --seed N --out DIR` wrote): its `world.out`
+    and its world's datasets root are `world`'s, and its run folder is `<run_dir>/worlds/<name of world>/`, whose `models`
+    links the profile's own trained models; so its evaluation records go there and the profile's stay as they are."""
+    import copy
+    cfg, root, world = as_profile(cfg), Path(root), Path(world).resolve()
+    if not cfg.get('world'): raise ValueError(f"{cfg.get('_path') or cfg['profile']}: evaluating on another world needs an embedded-world profile")
+    if not (world / 'world.json').exists():
+        raise FileNotFoundError(f"{world}: no world.json; build one with `route2step world --seed N --out {world}`")
+    L = run_layout(root, cfg)
+    old = (L.world / 'datasets').resolve()
+    d = {k: copy.deepcopy(v) for k, v in cfg.items() if k != '_path'}
+    d['world'] = {**d['world'], 'out': str(world)}
+    d['dataset_roots'] = [str(world / 'datasets') if under(root, r).resolve() == old else r for r in d.get('dataset_roots', [])]
+    if str(world / 'datasets') not in d['dataset_roots']: d['dataset_roots'].insert(0, str(world / 'datasets'))
+    run = L.run / 'worlds' / world.name
+    run.mkdir(parents=True, exist_ok=True)
+    if not (run / 'models').exists(): (run / 'models').symlink_to(L.models.resolve(), target_is_directory=True)
+    d['run_dir'] = str(run)
+    if d.get('results_dir'): d['results_dir'] = str(run / 'results')
+    return as_profile(d, where=f"{cfg.get('_path') or cfg['profile']} on the world {world}")
+
 def run_evaluate(root, cfg: Profile, *, variants: Sequence[str] | None = None, shard: tuple[int, int] | None = None,
                  workers: int | None = None, split: str | None = None, dataset: str = 'r2r', videos: str | None = None,
-                 progress: bool = True) -> dict[str, list[dict]]:
-    "Evaluate the variants (see above); prints each one's NE, OS, SR, SPL and nDTW. {variant: records}."
+                 progress: bool = True, world=None) -> dict[str, list[dict]]:
+    """Evaluate the variants (see above); prints each one's NE, OS, SR, SPL and nDTW. {variant: records}. With `world` (a folder
+    of another generated world), the profile's trained agents on that world's episodes (`profile_on_world`)."""
     cfg = as_profile(cfg)
+    if world is not None:
+        cfg = profile_on_world(root, cfg, world)
+        print(f"evaluating on the world {world}: records in {run_layout(root, cfg).eval}", flush=True)
     from route2step.navigation.variants import evaluate_variant, variant_settings, records_path, submission_path
     from route2step.metrics import aggregate
     out = {}
