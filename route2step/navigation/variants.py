@@ -19,11 +19,11 @@ from ..alignment.sources import split_and_alignments
 
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'CHECKPOINT_MODULES', 'RELEASED_FOLDERS', 'PAPER_ORDER', 'Variant',
-           'checkpoints_needed', 'finetune_samples', 'variant_settings', 'pick_episodes', 'use_one_cpu_thread',
-           'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts', 'finetune_config',
-           'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant', 'evaluate_true_progress',
-           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'released_models_dir',
-           'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
+           'checkpoints_needed', 'finetune_samples', 'finetune_runs', 'variant_settings', 'pick_episodes',
+           'use_one_cpu_thread', 'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts',
+           'finetune_config', 'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant',
+           'evaluate_true_progress', 'make_true_progress_agent', 'released_backend', 'make_released_agent',
+           'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
 
 # %% ../../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -77,6 +77,21 @@ def finetune_samples(new: Sequence[dict], expert: Sequence[dict], seed: int = 0,
     k = min(len(expert), int(round(replay * len(new))))
     out = list(new) + rng.sample(list(expert), k)
     rng.shuffle(out)
+    return out
+
+def finetune_runs(new: Sequence[dict], expert: Sequence[dict], seed: int = 0, replay: float = 1.0) -> list[dict]:
+    """`finetune_samples` for the recurrent backbone, which trains on whole runs: the correction samples plus whole D_E runs
+    (every state of an episode's run, `recurrent.sequence_key`), drawn seeded until they hold `replay` × as many states.
+    A random subset of an episode's states would be a run with holes (its previous actions and steps wrong)."""
+    from route2step.modules.recurrent import sequence_key
+    if not new: raise ValueError("finetune_runs: the correction set is empty (did the rollouts produce any?)")
+    runs = {}
+    for s in expert: runs.setdefault((s['episode_id'], sequence_key(s['sample_id'])[0]), []).append(s)
+    keys = sorted(runs); random.Random(seed).shuffle(keys)
+    out, want = list(new), int(round(replay * len(new)))
+    for k in keys:
+        if len(out) - len(new) >= want: break
+        out += runs[k]
     return out
 
 # %% ../../nbs/43_variants.ipynb #b9cbe578
@@ -190,10 +205,11 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     h = out / 'history.json'
     if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
         return json.loads(h.read_text())
-    samples = finetune_samples(new, expert, seed=st['seed'], replay=V['replay'])
-    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
     from route2step.modules.recurrent import is_recurrent_checkpoint, train_recurrent_module, recurrent_settings
-    if is_recurrent_checkpoint(base_dir / 'final'):       # the recurrent backbone: the samples as sequences (modules.recurrent)
+    recurrent = is_recurrent_checkpoint(base_dir / 'final')
+    samples = (finetune_runs if recurrent else finetune_samples)(new, expert, seed=st['seed'], replay=V['replay'])
+    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
+    if recurrent:                                         # the recurrent backbone: the samples as sequences (modules.recurrent)
         from route2step.alignment.sources import split_and_alignments
         sp, al = split_and_alignments(root, cfg, 'train')
         try: train_recurrent_module(samples, [], CHECKPOINT_MODULES[name], fs, out, finetune_config(cfg, st['seed']), recurrent_settings(cfg),
