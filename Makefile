@@ -48,7 +48,7 @@ test-notebooks: venv  ## run every library notebook's tests (nbdev_test)
 	$(BIN)/nbdev_test --n_workers 2
 
 test-pytest: venv  ## integration and conformance tests in tests/
-	$(BIN)/python -m pytest -q tests
+	$(BIN)/python -m pytest -q -rs --durations=10 tests
 
 test: check-sync test-notebooks test-pytest  ## everything CI runs
 

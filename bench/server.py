@@ -81,13 +81,17 @@ def misbehaving(url, world, out, token=None):
         rec['vanished'] = sid                                        # ... and never ends it
         sid = c.post('/sessions', json={'instruction': 'Go past the sofa and wait at the door.', 'robot_id': 'malformed'}).json()['session_id']
         post = lambda i, body, ct='image/jpeg': c.post(f'/sessions/{sid}/frames', params={'frame_index': i}, content=body, headers={'content-type': ct})
-        for what, r in (('ok frame 0', post(0, frame)), ('not a JPEG', post(1, b'\x00garbage' * 50)), ('truncated JPEG', post(1, frame[:len(frame) // 3])),
-                        ('wrong content type', post(1, frame, 'text/plain')), ('oversized body', post(1, b'\xff' * (3 * 1024 * 1024))),
+        # the malformed frames first, while the trial runs (after the agent's STOP every frame is a 409 whatever it holds)
+        for what, r in (('not a JPEG', post(0, b'\x00garbage' * 50)), ('truncated JPEG', post(0, frame[:len(frame) // 3])),
+                        ('wrong content type', post(0, frame, 'text/plain')), ('oversized body', post(0, b'\xff' * (3 * 1024 * 1024))),
                         ('out of order', post(5, frame)), ('unknown session', c.post('/sessions/nope/frames', params={'frame_index': 0}, content=frame,
                                                                                       headers={'content-type': 'image/jpeg'})),
-                        ('empty instruction', c.post('/sessions', json={'instruction': ''})), ('ok frame 1', post(1, frame))):
+                        ('empty instruction', c.post('/sessions', json={'instruction': ''})), ('ok frame 0', post(0, frame))):
             if what.startswith('ok'):
                 if r.status_code != 200: rec['errors'].append(f'{what}: {r.status_code} {r.text[:200]}')
+                elif not r.json()['stop']:                           # a frame after it only while the agent has not stopped
+                    r1 = post(1, frame)
+                    if r1.status_code != 200: rec['errors'].append(f'ok frame 1: {r1.status_code} {r1.text[:200]}')
             else: rec['rejections'].append({'request': what, 'status': r.status_code})
         c.post(f'/sessions/{sid}/end', json={'outcome': 'aborted', 'note': 'malformed-request robot'})
     Path(out).write_text(json.dumps(rec))

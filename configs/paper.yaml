@@ -30,8 +30,10 @@ turn_angle_deg: 15
 max_episode_steps: 500
 success_distance_m: 3.0
 simulator: habitat
-# allow_sliding is left out: habitat follows VLN-CE, sliding along walls in R2R-CE's episodes and not in RxR-CE's
-# (sources.slides_along_walls; true/false or {r2r: .., rxr: ..} overrides it).
+# allow_sliding is left out: habitat follows the official evaluation, which keeps habitat-lab v0.2.4's default and slides
+# along walls in R2R-CE's and RxR-CE's episodes (sources.slides_along_walls; true/false or {r2r: .., rxr: ..} overrides it).
+# released: is left out too: the released protocol takes each official script's defaults for its dataset (MIA
+# re-segmentation and English episodes only on RxR-CE; sources.released_options; `route2step profile show paper` lists them).
 # E-SPA with CLIP ViT-L/14 (OpenAI weights, QuickGELU) from a local checkpoint, frames at 224x224.
 espa:
   encoder:

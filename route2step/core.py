@@ -17,10 +17,23 @@ from typing import Any, Iterable, Iterator, Sequence
 import numpy as np
 
 # %% auto #0
-__all__ = ['STOP', 'MOVE_FORWARD', 'TURN_LEFT', 'TURN_RIGHT', 'FORWARD_STEP_M', 'TURN_ANGLE_DEG', 'MAX_EPISODE_STEPS',
-           'SUCCESS_DISTANCE_M', 'Action', 'succeeded', 'as_action', 'wrap_angle', 'angular_distance',
-           'heading_from_quaternion', 'quaternion_from_heading', 'forward_vector', 'Pose', 'Episode', 'Trajectory',
-           'rollout_poses', 'Alignment', 'semantic_waypoints', 'atomic_write', 'cpu_threads']
+__all__ = ['HYPOTHESIS_PROFILE', 'STOP', 'MOVE_FORWARD', 'TURN_LEFT', 'TURN_RIGHT', 'FORWARD_STEP_M', 'TURN_ANGLE_DEG',
+           'MAX_EPISODE_STEPS', 'SUCCESS_DISTANCE_M', 'load_hypothesis_profile', 'Action', 'succeeded', 'as_action',
+           'wrap_angle', 'angular_distance', 'heading_from_quaternion', 'quaternion_from_heading', 'forward_vector',
+           'Pose', 'Episode', 'Trajectory', 'rollout_poses', 'Alignment', 'semantic_waypoints', 'atomic_write',
+           'cpu_threads']
+
+# %% ../nbs/00_core.ipynb #5de06d5b
+HYPOTHESIS_PROFILE = 'route2step-tests'
+
+def load_hypothesis_profile(name: str | None = None) -> str:
+    """Register the test suite's hypothesis profile (derandomized, no example database, no deadline) and load it, or
+    the profile `name` / `$HYPOTHESIS_PROFILE` names; returns the name loaded. Needs hypothesis (the `dev` extra)."""
+    from hypothesis import settings
+    settings.register_profile(HYPOTHESIS_PROFILE, derandomize=True, database=None, deadline=None)
+    chosen = name or os.environ.get('HYPOTHESIS_PROFILE') or HYPOTHESIS_PROFILE
+    settings.load_profile(chosen)
+    return chosen
 
 # %% ../nbs/00_core.ipynb #d9411469
 class Action(IntEnum):

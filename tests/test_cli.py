@@ -59,6 +59,10 @@ def test_metrics_excludes_unreachable_and_reports_ci(tmp_path):
     row, = json.loads(r.stdout)
     assert (row['episodes'], row['excluded'], row['SR'], row['NE']) == (10, 1, 50.0, 4.5)
     assert row['SR_lo'] < 50.0 < row['SR_hi']
+    from route2step.metrics import aggregate              # the CLI's CIs are the library's seeded bootstrap, to the digit
+    from route2step.results import read_records
+    want = aggregate(read_records(st.path), ci=True)
+    assert all(row[k] == pytest.approx(want[k]) for k in ('SR_lo', 'SR_hi', 'NE_lo', 'NE_hi', 'SPL_lo', 'SPL_hi'))
 
 
 def test_data_check_against_real_files(shared_data, repo, tmp_path):
@@ -115,3 +119,17 @@ def test_variants_and_reproduce_bad_input_names_it(tmp_path):
     r = run('reproduce', '--profile', str(prof), cwd=Path(__file__).resolve().parent.parent)
     assert r.returncode == 2 and 'bad_lanes.yaml: reproduce.lanes must be a whole number >= 1' in r.stderr
     assert not (Path(__file__).resolve().parent.parent / 'runs' / 'bad_lanes').exists()    # nothing written
+
+
+def test_profile_show_prints_the_released_protocols_rxr_options_and_their_sources():
+    r = run('profile', 'show', 'paper')
+    assert r.returncode == 0, r.stderr
+    rxr = r.stdout.split('#   rxr:', 1)[1]
+    for line in ('#     mia_resegmentation: true  (official: true; BUAA-GAMMA-LAB/Route2Step scripts/eval_qwen2_5_dual_rxr.sh l. 79',
+                 '#     english_only: true  (official: true; BUAA-GAMMA-LAB/Route2Step scripts/eval_qwen2_5_dual_rxr.sh l. 78',
+                 '#     allow_sliding: true  (official: true; habitat-lab v0.2.4 habitat/config/default_structured_configs.py l. 1335',
+                 '#     single_model_jpeg_quality: 85  (official: 85; BUAA-GAMMA-LAB/Route2Step agent_single_action.py l. 160-168',
+                 '#     spl_shortest_path: "simulator"  (official: "simulator"; habitat-lab v0.2.4 habitat/tasks/nav/nav.py l. 549-610'):
+        assert line in rxr, line
+    r2r = r.stdout.split('#   r2r:', 1)[1].split('#   rxr:', 1)[0]
+    assert '#     mia_resegmentation: false  (official: false;' in r2r and '#     english_only: false  (official: false;' in r2r

@@ -107,7 +107,7 @@ def test_fgr2r_projects_onto_every_r2r_ce_trajectory(shared_data, r2r):
     from route2step.alignment.mapping import map_and_refine
     refined, counts = map_and_refine(j.joined, r2r.episodes.by_id(), r2r.trajectories)
     assert counts['boundaries'] == sum(al.n - 1 for al in rep.alignments.values()) == 4848
-    assert 0 < counts['moved_by_turn_refinement'] < counts['boundaries']          # 603 here
+    assert (counts['moved_by_turn_refinement'], counts['boundaries']) == (603, 4848)     # FG-R2R val_unseen's, pinned
     for al in list(rep.alignments.values()) + list(refined.alignments.values()):
         assert al.boundaries[0] == 0 and all(x < y for x, y in zip(al.boundaries, al.boundaries[1:]))
     for eid, al in rep.alignments.items():

@@ -5,18 +5,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 sys.path.insert(0, str(Path(__file__).parent))
 from espa_reference import reference_dp
-from route2step.alignment.espa import dp_backend, dp_segments, align, ESPAConfig, uniform_alignment, alignment_quality
+from route2step.alignment.espa import dp_backend, dp_segments, align
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.integers(1, 40), st.integers(1, 8), st.integers(0, 10 ** 6), st.floats(0.0, 1.0))
 def test_fast_dp_equals_reference(T, n, seed, lam):
-    if n > T:
-        return
+    assume(n <= T)
     L = np.random.default_rng(seed).random((T, n)) * 4
     want_b, want_c = reference_dp(L.tolist(), lam)
     for backend in {"numpy", dp_backend()}:
@@ -33,23 +32,28 @@ def test_paper_sizes(T, n):
 
 def test_espa_without_frames_on_real_fgr2r(shared_data):
     """E-SPA's action and duration terms (the ones that need no frames) on R2R-CE gt trajectories with FG-R2R's
-    sub-instructions: every episode aligns, the turn-led first steps start where the actions say."""
+    sub-instructions: each of the first 300 episodes aligns with no semantic term, and where the instruction opens with a
+    turn ("Turn left and ...") the first step holds every turn the trajectory opens with (48 such episodes among them)."""
+    from route2step.core import TURN_LEFT, TURN_RIGHT
     from route2step.data import load_split, read_fgr2r, join_annotations
     from route2step.alignment.steps import StepProcessor
     sp = load_split(shared_data / 'r2r_vlnce/val_unseen/val_unseen.json.gz', shared_data / 'r2r_vlnce/val_unseen/val_unseen_gt.json.gz')
     j = join_annotations(sp.episodes, read_fgr2r(shared_data / 'fgr2r/FGR2R_val_unseen.json'))
     proc = StepProcessor()
-    n_ok = 0
+    turn_led = []
     for eid, ann in list(j.joined.items())[:300]:
         tr = sp.trajectories[eid]
         subs = list(ann.sub_instructions)
-        if len(subs) > tr.T:
-            continue
+        assert len(subs) <= tr.T, eid                          # every one of these can be aligned
         r = align(tr, subs, proc.intents(subs))
-        assert r.alignment.T == tr.T and r.alignment.n == len(subs)
+        b = r.alignment.boundaries
+        assert r.alignment.T == tr.T and r.alignment.n == len(subs) and b[0] == 0 and b[-1] == tr.T
         assert r.cost['sem'] == 0.0 and r.cost['total'] == pytest.approx(r.cost['act'] + r.cost['dur'])
-        n_ok += 1
-    assert n_ok == 300
+        if len(subs) >= 2 and subs[0].strip().lower().startswith('turn'):
+            opening = next((t for t, a in enumerate(tr.actions) if a not in (TURN_LEFT, TURN_RIGHT)), tr.T)
+            turn_led.append((eid, opening, int(b[1])))
+    assert len(turn_led) == 48
+    assert [x for x in turn_led if x[2] < x[1]] == []          # (episode, turns it opens with, first step's end): none cut short
 
 
 def test_espa_cli_on_the_smoke_world(tmp_path):

@@ -1,18 +1,27 @@
 """The paper notebooks through papermill on the smoke profile: every stage (world, encoder) and every notebook runs,
 injected parameters are honoured (the `parameters` tag survives nbdev_clean), and each table and figure is written
-with its provenance into the smoke profile's results folder."""
+with its provenance into the smoke profile's results folder. The tables are checked against what the run deterministically
+shows: recomputations from its records, scripted models, hand-made cases. The smoke run needs only the embedded world;
+where the real conformance files are found (../shared/data, or ROUTE2STEP_CONFORMANCE_DATA) its tables hold their rows
+too, and the tests of those rows (`shared_data`) skip elsewhere, saying so."""
 import json
 import os
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
+
+from conftest import conformance_dir
 
 REPO = Path(__file__).resolve().parent.parent
 EXE = str(Path(sys.executable).with_name('route2step'))
 SMOKE = REPO / 'runs' / 'smoke' / 'results'
+EVAL = REPO / 'runs' / 'smoke' / 'eval'
+# the smoke profile reads the real files from ROUTE2STEP_CONFORMANCE_DATA (default ../shared/data), as conftest does
+ENV = {**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(conformance_dir())}
 
 
 def test_every_paper_notebook_has_a_tagged_parameters_cell():
@@ -24,10 +33,9 @@ def test_every_paper_notebook_has_a_tagged_parameters_cell():
 
 
 @pytest.fixture(scope='module')
-def smoke_run(shared_data):
+def smoke_run():
     pytest.importorskip('papermill'); pytest.importorskip('panda3d'); pytest.importorskip('open_clip')
-    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True,
-                       env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+    r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True, env=ENV)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
     return r.stdout
 
@@ -42,14 +50,23 @@ def test_every_notebook_ran(smoke_run):
 
 
 def test_dataset_statistics(smoke_run):
+    from route2step.data import load_split
     df = pd.read_csv(SMOKE / 'tables/dataset_statistics.csv')
-    row = df[(df.dataset == 'r2r_vlnce') & (df.split == 'val_unseen')].iloc[0]
-    assert (row.episodes, row.scenes, row.gt_trajectories, row.annotated) == (1839, 11, 1839, 1839)
-    assert set(df[df.dataset == 'R2R_embedded'].split) == {'train', 'val_seen', 'val_unseen'}
+    emb = df[df.dataset == 'R2R_embedded'].set_index('split')
+    assert set(emb.index) == {'train', 'val_seen', 'val_unseen'}
+    d = REPO / 'runs/smoke/world/datasets/R2R_embedded/val_unseen'
+    sp = load_split(d / 'val_unseen.json.gz', d / 'val_unseen_gt.json.gz')               # the world's split, counted here
+    assert (emb.loc['val_unseen', 'episodes'], emb.loc['val_unseen', 'scenes']) == (len(sp.episodes), len({e.scene_id for e in sp.episodes}))
     prov = provenance('tables/dataset_statistics.provenance.json')
     assert prov['profile'] == 'smoke'                       # the injected parameter, not the notebook's default
     assert any(i['path'].endswith('val_unseen_gt.json.gz') and len(i['sha256']) == 64 for i in prov['inputs'])
     assert not any(os.path.isabs(i['path']) for i in prov['inputs'] + prov['outputs'])
+
+
+def test_dataset_statistics_of_the_real_files(smoke_run, shared_data):
+    df = pd.read_csv(SMOKE / 'tables/dataset_statistics.csv')
+    row = df[(df.dataset == 'r2r_vlnce') & (df.split == 'val_unseen')].iloc[0]
+    assert (row.episodes, row.scenes, row.gt_trajectories, row.annotated) == (1839, 11, 1839, 1839)
 
 
 def test_embedded_world(smoke_run):
@@ -62,14 +79,23 @@ def test_embedded_world(smoke_run):
 
 def test_espa_alignment_and_settings(smoke_run):
     df = pd.read_csv(SMOKE / 'tables/espa_alignment.csv')
-    emb = df[df.data == 'embedded val_unseen']
-    assert {'uniform split', 'E-SPA, action + duration', 'E-SPA, full'} <= set(emb.method)
-    assert ((df.frame_step_accuracy >= 0) & (df.frame_step_accuracy <= 1)).all()
-    fg = df[df.data.str.startswith('FG-R2R')]
-    assert (fg.episodes == 1839).all()                       # every FG-R2R val_unseen instruction mapped and aligned
+    emb = df[df.data == 'embedded val_unseen'].set_index('method')
+    err, acc = emb.boundary_error_frames, emb.frame_step_accuracy
+    # the paper's ordering, as the deterministic smoke table shows it: full E-SPA beats action + duration, which beats uniform
+    assert err['E-SPA, full'] < err['uniform split'] and err['E-SPA, action + duration'] < err['uniform split']
+    assert err['E-SPA, full'] <= err['E-SPA, action + duration'] and acc['E-SPA, full'] > acc['uniform split']
+    n = emb.boundaries * emb.within_2_frames                 # a share of the boundaries: a whole count
+    assert np.allclose(n, n.round()) and (emb.boundaries == emb.boundaries.iloc[0]).all()
     s = pd.read_csv(SMOKE / 'tables/espa_settings.csv')
     assert s.set_index('setting').loc['lambda_sem', 'paper'] == '0.4'
     assert (SMOKE / 'figures/espa_cost_matrix.png').stat().st_size > 10_000
+
+
+def test_espa_alignment_of_the_real_files(smoke_run, shared_data):
+    df = pd.read_csv(SMOKE / 'tables/espa_alignment.csv')
+    fg = df[df.data.str.startswith('FG-R2R')].set_index('method')
+    assert (fg.episodes == 1839).all()                       # every FG-R2R val_unseen instruction mapped and aligned
+    assert fg.loc['E-SPA, action + duration', 'boundary_error_frames'] < fg.loc['uniform split', 'boundary_error_frames']
 
 
 def test_mapping_accuracy_and_off_path_probe(smoke_run):
@@ -80,20 +106,53 @@ def test_mapping_accuracy_and_off_path_probe(smoke_run):
         refined = emb.loc[(f'embedded {split} (FG-R2R format)', 'projection + turn refinement')]
         assert refined.boundary_error_frames <= plain.boundary_error_frames       # refinement never hurts here
         assert plain.failed == 0
-    fg = m[m.data.str.startswith('FG-R2R')].iloc[0]
-    assert fg.instructions == 1839 and 0 < fg.moved_by_refinement < fg.boundaries
     q = pd.read_csv(SMOKE / 'tables/off_path_queries.csv').set_index('perturbation')
-    assert q.loc['all', 'accepted'] > 0 and 0 < q.loc['all', 'acceptance_rate'] <= 1
+    assert q.loc['all', 'accepted'] > 0 and (q.acceptance_rate == q.accepted / q.segments_tried).all()
+    kinds = q.drop(index='all')
+    assert (kinds[['segments_tried', 'accepted', 'query_frames']].sum() == q.loc['all', ['segments_tried', 'accepted', 'query_frames']]).all()
     p = pd.read_csv(SMOKE / 'tables/probe_reference_predictors.csv').set_index('predictor')
     assert p.loc['oracle', 'on-path'] == 100.0 and p.loc['oracle', 'deviated'] == 100.0
     assert p.loc['word-dropout paraphrase (p = 0.3)', 'on-path'] > 80
     assert (SMOKE / 'figures/off_path_examples.png').stat().st_size > 10_000
 
 
+def test_mapping_accuracy_of_the_real_files(smoke_run, shared_data):
+    m = pd.read_csv(SMOKE / 'tables/mapping_accuracy.csv')
+    fg = m[m.data.str.startswith('FG-R2R')].iloc[0]
+    assert (fg.instructions, fg.moved_by_refinement, fg.boundaries) == (1839, 603, 4848)   # as tests/test_conformance.py pins them
+
+
 def test_module_training_and_configuration(smoke_run):
     t = pd.read_csv(SMOKE / 'tables/module_training.csv').set_index('module')
     assert set(t.index) == {'MIA', 'MAG'} and (t.queries > 0).all()
-    assert ((t['value'] >= 0) & (t['value'] <= 100)).all() and (t['baseline value'] >= 0).all()
+    hits = t['value'] * t.queries / 100                      # a share of the queries: a whole count
+    assert np.allclose(hits, hits.round())
+    # scripted modules through the same evaluation on the same queries: the baselines are theirs, the oracle scores 100
+    from types import SimpleNamespace
+    from route2step.core import MOVE_FORWARD
+    from route2step.data import load_split
+    from route2step.world.worlds import read_steps
+    from route2step.world.render import FrameSource
+    from route2step.modules.sft import eval_mag_next_action, eval_mia_on_path
+    from route2step.alignment.probe import MiniLMEncoder
+    from route2step.pipeline.profile import load_profile
+    S = load_profile('smoke', REPO).settings.sft
+    d = REPO / 'runs/smoke/world/datasets/R2R_embedded/val_unseen'
+    sp, truth = load_split(d / 'val_unseen.json.gz'), read_steps(d / 'val_unseen_steps.json')
+    fs = FrameSource(REPO / 'runs/smoke/world/scene_datasets', S.frame_width, S.frame_height)
+    kw = dict(stride=S.eval.stride, max_episodes=S.eval.max_episodes)
+    eps = sp.episodes[:S.eval.max_episodes]
+    expert = lambda frames, e: sp.trajectories[e.episode_id].actions[len(frames) - 1]
+    by_text = {e.instruction_text: e for e in eps}
+    assert len(by_text) == len(eps)                          # the scripted modules know the episode by its text
+    oracle = eval_mag_next_action(lambda text, st, frames: ([expert(frames, by_text[text])], None, None), eps, sp.trajectories, truth, fs, **kw)
+    forward = eval_mag_next_action(lambda text, st, frames: ([MOVE_FORWARD], None, None), eps, sp.trajectories, truth, fs, **kw)
+    assert (oracle['accuracy'], oracle['queries']) == (100.0, t.loc['MAG', 'queries'])
+    assert forward['accuracy'] == forward['baseline_always_forward'] and np.isclose(forward['accuracy'], t.loc['MAG', 'baseline value'])
+    first = eval_mia_on_path(lambda text, frames: SimpleNamespace(raw=truth[by_text[text].episode_id].sub_instructions[0]),
+                             eps, sp.trajectories, truth, fs, MiniLMEncoder(), **kw)
+    assert np.isclose(first['accuracy'], t.loc['MIA', 'baseline value']) and first['queries'] == t.loc['MIA', 'queries']
+    fs.close()
     c = pd.read_csv(SMOKE / 'tables/training_configuration.csv').set_index('configuration')
     assert c.loc['Weight decay', 'paper (MIA and MAG)'] == c.loc['Weight decay', 'code, paper profile (MIA)'] == '0.1'
     # the paper profile is not trained here: its global batch is what it runs per device times the launch's world size
@@ -108,9 +167,16 @@ def test_module_training_and_configuration(smoke_run):
 
 def test_level_separation_tables(smoke_run):
     from route2step.navigation.variants import VARIANTS
+    from route2step.results import read_records
     a = pd.read_csv(SMOKE / 'tables/correction_allocation.csv')
     assert list(a.variant) == [v for v, x in VARIANTS.items() if 'correction_allocation' in x.tables]
     assert (a.SR_lo <= a.SR).all() and (a.SR <= a.SR_hi).all() and (a.episodes == 3).all()
+    for _, row in a.iterrows():                              # each row is its records' mean, recomputed here
+        recs = read_records(EVAL / f'{row.variant}.jsonl')
+        assert row.episodes == len(recs), row.variant
+        assert np.isclose(row.SR, 100 * np.mean([r['SR'] for r in recs])) and np.isclose(row.NE, np.mean([r['NE'] for r in recs])), row.variant
+        assert np.isclose(row.nDTW, 100 * np.mean([r['nDTW'] for r in recs])), row.variant
+        assert np.isclose(row['collisions per episode'], np.mean([r['collisions'] for r in recs])), row.variant
     acc = json.loads((REPO / 'runs/smoke/rollouts/supervision_account.json').read_text())
     row = a.set_index('variant')
     assert row.loc['expert_path', ['state_samples', 'action_samples']].tolist() == [0, 0]
@@ -133,7 +199,12 @@ def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     df = pd.read_csv(tmp_path / 'espa_weights_sweep.csv')
     assert list(df.lambda_sem) == [0.0, 0.4] and list(df.tau) == [0.2, 0.2]
-    assert ((df.within_2_frames >= 0) & (df.within_2_frames <= 1)).all()
+    n = df.within_2_frames * df.boundaries                  # a share of the boundaries: a whole count, the same val_seen set
+    assert np.allclose(n, n.round()) and df.boundaries.nunique() == 1 and df.episodes.nunique() == 1
+    # each point is the espa_weights notebook's own result, written beside it
+    for _, row in df.iterrows():
+        point = json.loads((REPO / f'runs/smoke/sweeps/espa_weights/lambda_sem={row.lambda_sem:g}__tau={row.tau:g}.json').read_text())
+        assert np.isclose(point['within_2_frames'], row.within_2_frames) and point['boundaries'] == row.boundaries
     points = sorted((REPO / 'runs/smoke/sweeps/espa_weights').glob('*.json'))
     stamps = {p: p.stat().st_mtime_ns for p in points}
     assert subprocess.run([EXE, *args], cwd=REPO, capture_output=True).returncode == 0
@@ -144,8 +215,14 @@ def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
 
 
 def test_main_results_transfer_and_mia_direct(smoke_run):
+    from route2step.results import read_records
+    from route2step.navigation.run_report import MAIN_RESULTS_METHODS
     m = pd.read_csv(SMOKE / 'tables/main_results.csv')
     assert len(m) == 4 and (m.episodes == 3).all() and (m.SR_lo <= m.SR).all()      # with MAG told the true steps
+    for (_, row), name in zip(m.iterrows(), MAIN_RESULTS_METHODS):                      # each row is its records' mean
+        recs = read_records(EVAL / f'{name}.jsonl')
+        assert np.isclose(row.SR, 100 * np.mean([r['SR'] for r in recs])) and np.isclose(row.NE, np.mean([r['NE'] for r in recs])), name
+        assert np.isclose(row.SPL, 100 * np.mean([r['SPL'] for r in recs])), name
     o = pd.read_csv(SMOKE / 'tables/episode_outcomes.csv').set_index('method')          # how each row's episodes end
     shares = ['success', 'stopped_past_goal', 'stopped_away', 'no_stop_near_goal', 'stuck', 'lost', 'excluded']
     assert list(o.index) == list(m.method) and (o[shares].sum(axis=1).round(6) == 100).all()
@@ -155,17 +232,34 @@ def test_main_results_transfer_and_mia_direct(smoke_run):
     t = pd.read_csv(SMOKE / 'tables/cross_policy_transfer.csv')
     assert list(t.setting) == ['base', '+MIA', 'base', '+MIA'] and t.dSR.notna().sum() == 2
     s = pd.read_csv(SMOKE / 'tables/semantic_progress_robustness.csv')
-    assert list(s.checkpoint) == ['mia', 'mia+S', 'unified+SG']
-    assert ((s['on-path'] >= 0) & (s['on-path'] <= 100)).all() and (s['deviated queries'] > 0).all()
+    assert list(s.checkpoint) == ['mia', 'mia+S', 'unified+SG'] and (s['deviated queries'] > 0).all()
+    for col in ('on-path', 'deviated'):                      # shares of the queries: whole counts, with their binomial CI
+        n = s[f'{col} queries' if col == 'on-path' else 'deviated queries']
+        hits = s[col] * n / 100
+        assert np.allclose(hits, hits.round()), col
+        assert np.allclose(s[f'{col} ±95%'], 196 * np.sqrt(s[col] / 100 * (1 - s[col] / 100) / n)), col
 
 
 def test_paired_recovery_routing_is_consistent(smoke_run):
+    from route2step.results import read_records
+    from route2step.navigation.variants import recovery_routing_rows
     p = pd.read_csv(SMOKE / 'tables/paired_recovery_routing.csv').set_index('metric')
-    trig, total = (int(x) for x in p.loc['Triggered episodes', 'count'].split('/'))
-    assert total == 3 and 0 <= trig <= total
-    if trig:
-        moves = [int(p.loc[k, 'count']) for k in ('Success -> Success', 'Failure -> Failure', 'Failure -> Success', 'Success -> Failure')]
-        assert sum(moves) == trig
+    # the triggered subset counted here from the level-separated records
+    recs = {r['episode_id']: r for r in read_records(EVAL / 'level_separated.jsonl')}
+    trig = [i for i, r in recs.items() if any(d.get('state') == 'Recovering' for d in r['decisions'])]
+    assert p.loc['Triggered episodes', 'count'] == f"{len(trig)}/3"
+    moves = ('Success -> Success', 'Failure -> Failure', 'Failure -> Success', 'Success -> Failure')
+    if trig: assert sum(int(p.loc[k, 'count']) for k in moves) == len(trig)
+    else: assert list(p.index) == ['Triggered episodes']
+    # the table's rows on the smoke records, with one episode made to trigger and to change outcome: the consistency checked
+    # on a case where it applies whatever the smoke MAG did
+    fixed = {r['episode_id']: r for r in read_records(EVAL / 'fixed_normal.jsonl')}
+    i = sorted(recs)[0]
+    made = {**recs, i: {**recs[i], 'SR': 1.0 - fixed[i]['SR'], 'decisions': recs[i]['decisions'] + [{'state': 'Recovering'}]}}
+    rows = {r['metric']: r['count'] for r in recovery_routing_rows(fixed, made, sorted(recs))}
+    n = len(set(trig) | {i})
+    assert rows['Triggered episodes'] == f"{n}/3" and sum(int(rows[k]) for k in moves) == n
+    assert int(rows['Failure -> Success']) + int(rows['Success -> Failure']) >= 1
     for f in ('recovery_routing_cases.png', 'execution_trace.png'):
         assert (SMOKE / 'figures' / f).stat().st_size > 10_000
 
@@ -230,6 +324,103 @@ def test_serve_and_robot_commands(smoke_run, tmp_path):
     assert r.returncode == 2 and "unknown method 'nope'" in r.stderr
 
 
+def _serve(port, log_dir, env):
+    "A `route2step serve` process of the smoke profile, once it answers /health."
+    import time
+    import httpx
+    srv = subprocess.Popen([EXE, 'serve', '--profile', 'smoke', '--port', str(port), '--log-dir', str(log_dir), '--max-steps', '6'],
+                           cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    deadline = time.monotonic() + 120
+    while True:
+        try:
+            if httpx.get(f'http://127.0.0.1:{port}/health', timeout=1).status_code == 200: return srv
+        except httpx.HTTPError: pass
+        assert srv.poll() is None and time.monotonic() < deadline, 'server did not start'
+        time.sleep(0.2)
+
+
+def test_serve_recovers_a_killed_trial_and_stops_on_sigterm(smoke_run, tmp_path):
+    """A real `route2step serve` killed (SIGKILL) mid-trial leaves the trial's log without an end line; started again on
+    the folder it closes that trial as interrupted and counts it; SIGTERM stops it with its summary printed."""
+    import secrets, signal, socket
+    import httpx
+    import numpy as np
+    from route2step.deployment.deploy import check_trial_log, encode_jpeg, read_trial_log, read_trials
+    with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
+    token = secrets.token_urlsafe(32)
+    env, H = {**os.environ, 'ROUTE2STEP_TOKEN': token}, {'Authorization': f'Bearer {token}'}
+    url, logs = f'http://127.0.0.1:{port}', tmp_path / 'logs'
+    srv = _serve(port, logs, env)
+    try:
+        sid = httpx.post(url + '/sessions', json={'instruction': 'Walk to the door.'}, headers=H, timeout=30).json()['session_id']
+        r = httpx.post(f'{url}/sessions/{sid}/frames', params={'frame_index': 0}, content=encode_jpeg(np.zeros((48, 64, 3), np.uint8)),
+                       headers={**H, 'content-type': 'image/jpeg'}, timeout=120)
+        assert r.status_code == 200, r.text
+    finally:
+        srv.kill(); srv.communicate(timeout=60)
+    assert srv.returncode == -signal.SIGKILL
+    assert [l['event'] for l in read_trial_log(logs / f'{sid}.jsonl')] == ['start', 'frame']      # killed: no end line
+    srv = _serve(port, logs, env)
+    try:
+        h = httpx.get(url + '/health', headers=H, timeout=10).json()
+        assert h['trials_logged'] == 1                                   # the counter goes on from what the folder holds
+    finally:
+        srv.send_signal(signal.SIGTERM)
+        out = srv.communicate(timeout=60)[0]
+    assert srv.returncode == 0, out[-2000:]
+    assert 'stopped; 1 trial(s) logged' in out and 'as interrupted' in out, out[-2000:]
+    end = read_trial_log(logs / f'{sid}.jsonl')[-1]
+    assert (end['event'], end['outcome'], end['frames_received']) == ('end', 'interrupted', 1)
+    assert check_trial_log(logs / f'{sid}.jsonl') == [] and [e['session_id'] for e in read_trials(logs)] == [sid]
+
+
+def test_the_readme_deploys_safely(smoke_run, tmp_path):
+    """The README's "Deploy safely" lines, run as written but on loopback and with the smoke profile: the token, the
+    certificate with an IP SAN, the server over TLS with the token, a robot trial through it. The install line is what
+    `make venv` runs; the firewall line needs root and is checked word for word, not run."""
+    import re, signal, socket, time
+    import httpx
+    text = (REPO / 'README.md').read_text()
+    section = text.split('## Deploy safely', 1)[1].split('\n## ', 1)[0]
+    lines = re.search(r'```bash\n(.*?)```', section, re.S).group(1).strip().splitlines()
+    assert [l.split()[0] for l in lines] == ['pip', 'umask', 'openssl', 'sudo', 'route2step', 'route2step']
+    assert lines[0] == "pip install '.[deploy,models,world]'" and 'deploy' in (REPO / 'setup.py').read_text()
+    assert lines[3] == 'sudo ufw default deny incoming && sudo ufw allow from 192.168.1.30 to any port 8765 proto tcp && sudo ufw enable'
+    with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
+    def here(l):                                            # the line on loopback, a free port, the smoke profile, this venv's commands
+        l = l.replace('192.168.1.20', '127.0.0.1').replace('8765', str(port)).replace('--profile embedded', f'--profile {REPO / "configs/smoke.yaml"}')
+        for f in ('robot.token', 'server.crt', 'server.key'): l = l.replace(f, str(tmp_path / f))   # run from the repository
+        l = re.sub(r'^route2step ', f'{EXE} ', l)
+        return re.sub(r'(^|&& )python ', lambda m: f'{m.group(1)}{sys.executable} ', l)
+    env = {k: v for k, v in os.environ.items() if k != 'ROUTE2STEP_TOKEN'}
+    for l in lines[1:3]:
+        r = subprocess.run(['bash', '-c', here(l)], cwd=REPO, capture_output=True, text=True, env=env)
+        assert r.returncode == 0, (l, r.stderr[-2000:])
+    assert (tmp_path / 'robot.token').stat().st_mode & 0o077 == 0                  # readable by the owner only
+    assert 'IP Address:127.0.0.1' in subprocess.run(['openssl', 'x509', '-in', str(tmp_path / 'server.crt'), '-noout', '-ext', 'subjectAltName'],
+                                                    capture_output=True, text=True).stdout
+    srv = subprocess.Popen(['bash', '-c', 'exec ' + here(lines[4]) + f' --log-dir {tmp_path / "logs"} --max-steps 6'], cwd=REPO,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    import ssl
+    ctx = ssl.create_default_context(cafile=str(tmp_path / 'server.crt'))
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                if httpx.get(f'https://127.0.0.1:{port}/health', verify=ctx, timeout=1).status_code == 200: break
+            except httpx.HTTPError: pass
+            assert srv.poll() is None and time.monotonic() < deadline, 'server did not start'
+            time.sleep(0.2)
+        r = subprocess.run(['bash', '-c', here(lines[5]) + ' --trials 1'], cwd=REPO, capture_output=True, text=True, env=env)
+        assert r.returncode == 0, r.stderr[-2000:]
+        assert r.stdout.count('trial ') == 1
+    finally:
+        srv.send_signal(signal.SIGTERM)
+        out = srv.communicate(timeout=60)[0]
+    assert srv.returncode == 0 and 'stopped; 1 trial(s) logged' in out, out[-2000:]
+    assert (tmp_path / 'robot.token').read_text().strip() not in out
+
+
 def test_reproduce_records_its_timings(smoke_run):
     recs = [json.loads(p.read_text()) for p in (SMOKE / 'bench/reproduce.json', SMOKE / 'bench/reproduce_rerun.json') if p.exists()]
     b = max(recs, key=lambda r: r['created_utc'])           # this run's: a fresh one writes reproduce.json, a rerun reproduce_rerun.json
@@ -238,18 +429,18 @@ def test_reproduce_records_its_timings(smoke_run):
     assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
 
 
-def test_a_second_reproduce_gives_identical_tables(smoke_run, shared_data):
+def test_a_second_reproduce_gives_identical_tables(smoke_run):
     tables = sorted((SMOKE / 'tables').glob('*.csv')) + sorted(SMOKE.glob('*.csv'))
     before = {p: p.read_bytes() for p in tables}
     r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke', '--force'], cwd=REPO, capture_output=True, text=True,
-                       env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+                       env=ENV)
     assert r.returncode == 0, r.stderr[-2000:]
     assert 'cached' not in r.stdout                          # --force: every notebook ran again
     changed = [p.name for p in tables if p.read_bytes() != before[p]]
     assert not changed, f"tables differ between two runs: {changed}"
 
 
-def test_a_run_from_scratch_gives_identical_tables(smoke_run, shared_data, tmp_path):
+def test_a_run_from_scratch_gives_identical_tables(smoke_run, tmp_path):
     """The whole chain again, world to notebooks, in a second run folder (the smoke profile under another name): every
     table is the same byte for byte, but for wall-clock columns and the profile's name."""
     import shutil
@@ -260,7 +451,7 @@ def test_a_run_from_scratch_gives_identical_tables(smoke_run, shared_data, tmp_p
                     .replace('\nprofile: smoke\n', '\nprofile: smoke_again\n'))
     try:
         r = subprocess.run([EXE, 'reproduce', '--profile', str(prof)], cwd=REPO, capture_output=True, text=True,
-                           env={**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)})
+                           env=ENV)
         assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
         tables = sorted((SMOKE / 'tables').glob('*.csv'))
         assert len(tables) > 20 and sorted(p.name for p in (again / 'results' / 'tables').glob('*.csv')) == [p.name for p in tables]
@@ -275,8 +466,8 @@ def test_a_run_from_scratch_gives_identical_tables(smoke_run, shared_data, tmp_p
         shutil.rmtree(again, ignore_errors=True)
 
 
-def test_a_finished_reproduce_is_not_recomputed(smoke_run, shared_data):
-    env = {**os.environ, 'ROUTE2STEP_CONFORMANCE_DATA': str(shared_data)}
+def test_a_finished_reproduce_is_not_recomputed(smoke_run):
+    env = ENV
     r = subprocess.run([EXE, 'reproduce', '--profile', 'smoke'], cwd=REPO, capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stderr[-2000:]
     n = len(list((REPO / 'nbs' / 'paper').glob('*.ipynb')))
@@ -291,11 +482,16 @@ def test_a_finished_reproduce_is_not_recomputed(smoke_run, shared_data):
 def test_vision_pretraining_and_the_gate_tables(smoke_run):
     v = pd.read_csv(SMOKE / 'tables/vision_probes.csv').set_index('features')
     assert {'raw pixels (16x12 thumbnails)', 'pretrained tower (route2step vision)', 'frozen random tower (the models before this stage)'} <= set(v.index)
-    assert v[['steering_balanced_accuracy', 'stopping_balanced_accuracy']].apply(lambda c: c.between(0, 1)).all().all()
-    assert (v['test frames'] > 0).all()
-    p = pd.read_csv(SMOKE / 'tables/vision_pretraining.csv')
+    assert (v['test frames'] > 0).all() and v['test frames'].nunique() == 1 and v['train frames'].nunique() == 1   # one probe set
+    # what the deterministic smoke table shows: E-SPA's trained frame encoder stops better than raw pixels and a random tower
+    stop = v['stopping_balanced_accuracy']
+    assert stop["E-SPA's frame encoder"] > stop['raw pixels (16x12 thumbnails)'] and stop["E-SPA's frame encoder"] > stop['frozen random tower (the models before this stage)']
+    p = pd.read_csv(SMOKE / 'tables/vision_pretraining.csv').iloc[0]
     s = json.loads((REPO / 'runs/smoke/vision/vision.json').read_text())
-    assert p['frames (train)'].iloc[0] == s['frames'] and 0 <= p['current room'].iloc[0] <= 1
+    h = s['held_out']                                        # the table is the stage's own measurement
+    assert (p['frames (train)'], p['steps'], p['parameters'], p['held-out frames']) == (s['frames'], s['steps'], s['parameters'], h['frames'])
+    assert np.allclose([p['final loss'], p['free walk error (m)'], p['room seen per column'], p['current room']],
+                       [s['final_loss'], h['free_abs_error_m'], h['seen_accuracy'], h['room_accuracy']])
     g = pd.read_csv(SMOKE / 'tables/module_gates.csv')
     assert len(g) == 6 and g.gate.str.startswith('MAG').sum() == 4 and g.gate.str.startswith('MIA').sum() == 2
     n = pd.read_csv(SMOKE / 'tables/navigation_gates.csv')

@@ -1,7 +1,8 @@
 """The paper profile's chain without an embedded world: R2R-CE-layout data under a data root, `simulator: habitat`,
 E-SPA alignments of the train split, then training, corrective rollouts, correction checkpoints, evaluation and
 transfer, all through `route2step reproduce`. habitat-sim is the test stand-in of tests/habitat_stub (the embedded
-world's grid and renderer behind habitat-sim's API), and the episodes are the smoke world's copied into R2R-CE's
+world's grid and renderer behind habitat-sim's API; it checks the chain and the adapter, not habitat-sim, whose API shape
+tests/test_habitat_api.py checks against v0.2.4's source), and the episodes are the smoke world's copied into R2R-CE's
 folders. Before anything starts, a profile that lacks a piece names every missing piece."""
 import json
 import os

@@ -72,7 +72,9 @@ def test_the_gt_trajectory_scores_as_itself_and_a_walker_through_evaluate_varian
     monkeypatch.setattr(variants, 'make_variant_agent', lambda *a, **k: ForwardAgent())
     out = variants.evaluate_variant(d, cfg, 'level_separated', dataset='rxr', workers=1, progress=False)
     assert [r['episode_id'] for r in out] == [e.episode_id for e in variants.pick_episodes(sp.episodes, 2)]
-    assert all(0 <= r['SR'] <= 1 and np.isfinite(r['nDTW']) for r in out)
+    plain = evaluate(make_env, ForwardAgent, variants.pick_episodes(sp.episodes, 2), d / 'walker.jsonl', shard=(0, 1), progress=False)
+    keys = ('episode_id', 'SR', 'NE', 'SPL', 'nDTW')                   # the same walker evaluated directly: the same outcomes
+    assert [{k: r[k] for k in keys} for r in out] == [{k: r[k] for k in keys} for r in plain]
     lines = (d / 'run/eval/rxr/level_separated.jsonl').read_text().splitlines()
     assert [json.loads(l)['episode_id'] for l in lines] == [r['episode_id'] for r in out]
     assert not (d / 'run/eval/level_separated.jsonl').exists()
@@ -88,3 +90,32 @@ def test_perturb_writes_the_rxr_off_path_queries(prof):
     first = load_profile_split(d, cfg, 'val_unseen', 'rxr').episodes[0].episode_id
     ids = {json.loads(l)['episode_id'] for l in q.read_text().splitlines() if l.strip()}
     assert ids == {first}                         # --limit 1: the first English guide episode
+
+
+def test_the_released_protocol_on_rxr_keeps_the_english_episodes_and_says_so(prof, monkeypatch):
+    """The released checkpoints' evaluation of an RxR-format split in three languages (the world tags its guide episodes
+    en-US, en-IN, hi-IN in turn) under the official RxR script's defaults: the English episodes only, MIA's
+    re-segmentation on, and `released.protocol.json` beside the records says what ran (a walker for the checkpoints)."""
+    import route2step.navigation.variants as variants
+    asked = []
+    monkeypatch.setattr(variants, 'released_models_dir', lambda root, cfg: prof[0] / 'models')
+    monkeypatch.setattr(variants, 'make_released_agent', lambda *a, **k: asked.append(k) or ForwardAgent())
+    d, cfg = prof
+    every = read_episodes(split_files(d, cfg, 'val_unseen', 'rxr')[0])
+    assert sorted({e.language for e in every}) == ['en-IN', 'en-US', 'hi-IN']
+    out = variants.evaluate_variant(d, cfg, 'released', dataset='rxr', workers=1, progress=False)
+    english = [e.episode_id for e in every if e.language in RXR_ENGLISH]
+    kept = variants.pick_episodes(load_profile_split(d, cfg, 'val_unseen', 'rxr').episodes, 2)
+    assert [r['episode_id'] for r in out] == [e.episode_id for e in kept] and set(r['episode_id'] for r in out) <= set(english)
+    # SPL's shortest path: the dataset's where the episode has one (the embedded world's own geodesic), else the simulator's
+    assert [r['shortest_path'] for r in out] == ['dataset' if e.geodesic_distance is not None else 'simulator' for e in kept]
+    assert asked and all(k['mia_resegmentation'] is True for k in asked)          # the RxR protocol's MIA
+    rec = json.loads((d / 'run/eval/rxr/released.protocol.json').read_text())
+    count = lambda langs: {l: sum(e.language == l for e in every) for l in langs}
+    assert rec['languages_in_split'] == count(['en-IN', 'en-US', 'hi-IN']) and rec['languages_kept'] == count(['en-IN', 'en-US'])
+    assert (rec['options']['english_only'], rec['options']['mia_resegmentation'], rec['episodes_evaluated']) == (True, True, 2)
+    # R2R under the same profile: the R2R script's defaults (no re-segmentation), records where they always were
+    asked.clear()
+    variants.evaluate_variant(d, cfg, 'released', workers=1, progress=False)
+    assert all(k['mia_resegmentation'] is False for k in asked) and (d / 'run/eval/released.jsonl').exists()
+    assert json.loads((d / 'run/eval/released.protocol.json').read_text())['options']['english_only'] is False

@@ -56,7 +56,9 @@ def test_stats_describes_the_world(world):
         assert row['episodes'] == row['gt_trajectories'] > 0
         if dataset == 'R2R_embedded': assert row['annotation'] == 'fgr2r' and row['annotated'] == row['episodes']
         else:                         # Landmark-RxR annotates the English guide instructions only (2 of every 3 here)
-            assert row['annotation'] == 'landmark_rxr' and 0 < row['annotated'] < row['episodes']
+            from route2step.data import read_episodes, RXR_ENGLISH
+            eps = read_episodes(world / 'datasets' / dataset / split.removesuffix('_guide') / f'{split}.json.gz')
+            assert row['annotation'] == 'landmark_rxr' and row['annotated'] == sum(e.language in RXR_ENGLISH for e in eps) < row['episodes']
 
 
 def test_a_second_build_is_a_no_op(world):

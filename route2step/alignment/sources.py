@@ -5,6 +5,8 @@
 # %% ../../nbs/17_sources.ipynb #68a51d7f
 from __future__ import annotations
 
+import json
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 from typing import Callable
@@ -12,12 +14,13 @@ from typing import Callable
 from ..layout import world_dir, profile_settings, under as _abs      # a profile's path: as it is when absolute, else under the repository
 
 # %% auto #0
-__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'VLNCE_SLIDING',
-           'simulator', 'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg', 'scenes_dir',
-           'split_files', 'load_profile_split', 'alignment_source', 'espa_alignments_path', 'split_alignments',
-           'fgr2r_file', 'landmark_rxr_file', 'annotation_file', 'probe_queries_path', 'probe_truth_counts',
-           'probe_truth', 'slides_along_walls', 'env_factory', 'model_env_factory', 'split_and_alignments',
-           'profile_frame_source']
+__all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'OFFICIAL_SLIDING',
+           'OFFICIAL_RELEASED', 'simulator', 'checked_dataset', 'profile_datasets', 'dataset_label', 'gt_turn_deg',
+           'scenes_dir', 'split_files', 'load_profile_split', 'alignment_source', 'espa_alignments_path',
+           'split_alignments', 'fgr2r_file', 'landmark_rxr_file', 'annotation_file', 'probe_queries_path',
+           'probe_truth_counts', 'probe_truth', 'slides_along_walls', 'env_factory', 'model_env_factory',
+           'split_and_alignments', 'profile_frame_source', 'ReleasedOptions', 'released_options',
+           'released_options_text']
 
 # %% ../../nbs/17_sources.ipynb #b4c42575
 R2R_CE_EPISODES, R2R_CE_GT = 'R2R_VLNCE_v1-3', 'R2R_VLNCE_v1-3_preprocessed'
@@ -82,11 +85,13 @@ def split_files(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[Path
 
 def load_profile_split(root, cfg: dict, split: str, dataset: str = 'r2r'):
     """The `Split` (episodes with their reference trajectories) of `split` of `dataset` for the profile. RxR: the English
-    guide episodes (`data.RXR_ENGLISH`, VLN-CE's English task), trajectories in the 15° action space."""
+    guide episodes (`data.RXR_ENGLISH`, as the official RxR evaluation and VLN-CE's English task keep them; every
+    language with the profile's `released.english_only: false`), trajectories in the 15° action space."""
     from route2step.data import load_split, RXR_ENGLISH
     ep, gt = split_files(root, cfg, split, dataset)
     if dataset == 'r2r': return load_split(ep, gt)
-    return load_split(ep, gt, languages=RXR_ENGLISH, gt_turn_deg=gt_turn_deg(cfg, dataset))
+    english = released_options(cfg, 'rxr').english_only
+    return load_split(ep, gt, languages=RXR_ENGLISH if english else None, gt_turn_deg=gt_turn_deg(cfg, dataset))
 
 # %% ../../nbs/17_sources.ipynb #e602284e
 def alignment_source(cfg: dict, source: str | None = None) -> str:
@@ -176,14 +181,14 @@ def probe_truth(root, cfg: dict, split: str, dataset: str = 'r2r') -> dict:
     return probe_truth_counts(root, cfg, split, dataset)[0]
 
 # %% ../../nbs/17_sources.ipynb #99f5d180
-VLNCE_SLIDING = {'r2r': True, 'rxr': False}     # VLN-CE's ALLOW_SLIDING: vlnce_task.yaml (R2R-CE), rxr_vlnce_*_task.yaml
+OFFICIAL_SLIDING = {'r2r': True, 'rxr': True}   # habitat-lab v0.2.4 default_structured_configs.py l. 1335, which the official configs keep
 
 def slides_along_walls(cfg: dict, dataset: str = 'r2r') -> bool:
     "Whether the simulator of `dataset`'s episodes slides a blocked move along the wall (the profile's `allow_sliding`)."
     dataset = checked_dataset(cfg, dataset)
     v = profile_settings(cfg).allow_sliding                    # the schema checked it: a boolean, a mapping of datasets to one, or null
     if isinstance(v, dict): v = v.get(dataset)
-    return (VLNCE_SLIDING[dataset] if simulator(cfg) == 'habitat' else False) if v is None else v
+    return (OFFICIAL_SLIDING[dataset] if simulator(cfg) == 'habitat' else False) if v is None else v
 
 def env_factory(root, cfg: dict, *, width: int | None = None, height: int | None = None, render: bool = True,
                 dataset: str = 'r2r') -> Callable:
@@ -213,3 +218,45 @@ def profile_frame_source(root, cfg: dict, width: int, height: int):
     from route2step.world.render import FrameSource
     if simulator(cfg) == 'embedded': return FrameSource(scenes_dir(root, cfg), width, height)
     return FrameSource(scenes_dir(root, cfg), width, height, env_factory=env_factory(root, cfg, width=width, height=height))
+
+# %% ../../nbs/17_sources.ipynb #110cbfe8
+OFFICIAL_RELEASED = {   # option: (official default by dataset, where the official code sets it)
+    'mia_resegmentation': ({'r2r': False, 'rxr': True}, 'BUAA-GAMMA-LAB/Route2Step scripts/eval_qwen2_5_dual_rxr.sh l. 79 '
+                           '(--enable_m1_recursive_split; off in scripts/eval_qwen2_5_dual_lm.sh and the argparse default)'),
+    'english_only': ({'r2r': False, 'rxr': True}, 'BUAA-GAMMA-LAB/Route2Step scripts/eval_qwen2_5_dual_rxr.sh l. 78 (--rxr_language en); '
+                     'habitat_vln/habitat_eval_qwen2_5_dual_lm.py l. 26-74, 636-647 (keeps en and en-*)'),
+    'allow_sliding': ({'r2r': True, 'rxr': True}, 'habitat-lab v0.2.4 habitat/config/default_structured_configs.py l. 1335 '
+                      '(configs/vln_r2r_dual.yaml, configs/vln_rxr_dual.yaml leave it)'),
+    'single_model_jpeg_quality': ({'r2r': 85, 'rxr': 85}, 'BUAA-GAMMA-LAB/Route2Step agent_single_action.py l. 160-168'),
+    'spl_shortest_path': ({'r2r': 'simulator', 'rxr': 'simulator'}, "habitat-lab v0.2.4 habitat/tasks/nav/nav.py l. 549-610 "
+                          "(SPL: the distance to the goal at reset, the pathfinder's geodesic)"),
+}
+
+@dataclass(frozen=True)
+class ReleasedOptions:
+    "The released protocol as it runs on one dataset of a profile (`released_options`)."
+    dataset: str
+    mia_resegmentation: bool
+    english_only: bool
+    allow_sliding: bool
+    single_model_jpeg_quality: int | None
+    spl_shortest_path: str              # 'simulator' or 'dataset'
+
+def released_options(cfg: dict, dataset: str = 'r2r') -> ReleasedOptions:
+    "The profile's `released:` options for `dataset`, each left out taking the official script's default for it."
+    dataset = checked_dataset(cfg, dataset)
+    S = profile_settings(cfg).released
+    pick = lambda v, name: OFFICIAL_RELEASED[name][0][dataset] if v is None else (v.get(dataset, OFFICIAL_RELEASED[name][0][dataset]) if isinstance(v, dict) else v)
+    spl = S.spl_shortest_path or ('simulator' if simulator(cfg) == 'habitat' else 'dataset')
+    return ReleasedOptions(dataset, pick(S.mia_resegmentation, 'mia_resegmentation'), pick(S.english_only, 'english_only'),
+                           slides_along_walls(cfg, dataset), S.single_model_jpeg_quality, spl)
+
+def released_options_text(cfg: dict) -> str:
+    "The released protocol's options of each dataset of the profile, with the official default and where it comes from (YAML comments)."
+    lines = ['# released protocol, as it runs on each dataset (sources.released_options); official default and its source:']
+    for d in profile_settings(cfg).datasets:
+        o = released_options(cfg, d)
+        lines.append(f'#   {d}:')
+        for k, (default, where) in OFFICIAL_RELEASED.items():
+            lines.append(f'#     {k}: {json.dumps(getattr(o, k))}  (official: {json.dumps(default[d])}; {where})')
+    return '\n'.join(lines) + '\n'

@@ -4,10 +4,11 @@
 
 # %% auto #0
 __all__ = ['log', 'CONFIG_HELP', 'TRIAL_OUTCOMES', 'SERVER_LOGS', 'TOKEN_ENV', 'MIN_TOKEN_CHARS', 'LOOPBACK', 'ServerConfig',
-           'FrameError', 'decode_frame', 'encode_jpeg', 'trial_log_paths', 'read_trial_log', 'check_trial_log',
-           'read_trials', 'TrialLog', 'SessionError', 'check_text', 'check_metadata', 'metadata_schema', 'interface_of',
-           'Session', 'TrialRegistry', 'new_token', 'token_id', 'check_token', 'read_tokens', 'server_tokens', 'Tokens',
-           'bearer_token', 'create_app', 'load_agent_factory', 'serve', 'BackgroundServer', 'serve_profile']
+           'FrameError', 'decode_frame', 'encode_jpeg', 'escaped', 'trial_log_paths', 'read_trial_log',
+           'check_trial_log', 'read_trials', 'interrupted_end', 'TrialLog', 'SessionError', 'check_text',
+           'check_metadata', 'metadata_schema', 'interface_of', 'Session', 'TrialRegistry', 'new_token', 'token_id',
+           'check_token', 'read_tokens', 'server_tokens', 'Tokens', 'bearer_token', 'create_app', 'load_agent_factory',
+           'guarded_h11', 'uvicorn_config', 'serve', 'BackgroundServer', 'serve_profile']
 
 # %% ../../nbs/45_deploy.ipynb #05062ab5
 # no `from __future__ import annotations` here: FastAPI reads the request models' annotations at run time
@@ -23,6 +24,7 @@ import secrets
 import threading
 import time
 import uuid
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, asdict, field
 from pathlib import Path
@@ -43,6 +45,8 @@ class ServerConfig:
     max_frame_bytes: int = 2 * 1024 * 1024
     min_side: int = 16
     max_side: int = 4096
+    max_frame_pixels: int = 1280 * 720    # decoded size budget (x 3 channels), checked from the JPEG header before decoding
+    max_decoding_frames: int = 4          # frames decoded at once, over every session (a global memory budget)
     max_instruction_chars: int = 4000
     max_id_chars: int = 128               # robot_id, task_id, client_token
     max_note_chars: int = 2000
@@ -57,11 +61,17 @@ class ServerConfig:
     max_sessions_per_token: int = 8       # open sessions one token (one robot) may hold
     max_ended_kept: int = 10_000          # end records kept in memory (a retried end); older ones are read from their logs
     max_steps: int = MAX_EPISODE_STEPS    # actions per trial before the server answers STOP
+    reject_log_interval_s: float = 60.0   # refused requests: one log line per client per interval, with the count it stands for
+    max_reject_log_bytes: int = 1024 * 1024   # rejects.jsonl rotates to rejects.jsonl.1 beyond this
+    max_connections: int = 128            # open connections and requests at once (uvicorn's limit_concurrency; more get 503)
+    request_header_timeout_s: float = 10.0    # a connection that has not sent a whole request head by then is closed
     log_dir: str = 'runs/deploy/trials'
 
 CONFIG_HELP = {
     'max_frame_bytes': 'largest JPEG frame body, bytes',
     'min_side': 'smallest frame side accepted, pixels', 'max_side': 'largest frame side accepted, pixels',
+    'max_frame_pixels': 'largest decoded frame, pixels (width x height, read from the JPEG header before decoding)',
+    'max_decoding_frames': 'frames decoded at once over all sessions (a memory budget)',
     'max_instruction_chars': 'longest instruction, characters',
     'max_id_chars': 'longest robot_id, task_id and client_token, characters',
     'max_note_chars': "longest end note, characters",
@@ -76,6 +86,10 @@ CONFIG_HELP = {
     'max_sessions_per_token': 'open sessions at most per token (per robot)',
     'max_ended_kept': 'end records kept in memory for retried ends (older ones only in the logs)',
     'max_steps': 'actions per trial before the server answers STOP',
+    'reject_log_interval_s': 'seconds between two lines of one client in rejects.jsonl (each line counts what it stands for)',
+    'max_reject_log_bytes': 'size at which rejects.jsonl rotates to rejects.jsonl.1, bytes',
+    'max_connections': 'open connections and requests at once; more are answered 503',
+    'request_header_timeout_s': 'seconds a connection may take to send a whole request head before it is closed',
 }
 
 class FrameError(ValueError):
@@ -94,10 +108,13 @@ def decode_frame(data: bytes, config: ServerConfig) -> np.ndarray:
     except Exception:
         raise FrameError(400, 'frame body is not a decodable image (expected a JPEG)') from None
     if img.format != 'JPEG': raise FrameError(400, f'frame is a {img.format} image; expected a JPEG')
-    w, h = img.size
+    w, h = img.size                                      # from the header: nothing is decoded yet
     if min(w, h) < config.min_side or max(w, h) > config.max_side:
         raise FrameError(400, f'frame of {w}x{h} pixels is outside the accepted sizes '
                               f'({config.min_side} to {config.max_side} pixels a side)')
+    if w * h > config.max_frame_pixels:
+        raise FrameError(413, f'frame of {w}x{h} = {w * h} pixels decodes larger than the limit of {config.max_frame_pixels} '
+                              'pixels (max_frame_pixels)')
     try:
         img.load()
     except Exception as e:
@@ -121,6 +138,15 @@ TRIAL_OUTCOMES = ('success', 'failure', 'aborted', 'abandoned', 'interrupted')
 def _line(rec: dict) -> str:
     from route2step.results import dumps_record
     return dumps_record(rec) + '\n'
+
+_CONTROL = re.compile('[\x00-\x1f\x7f-\x9f\u2028\u2029]')
+
+def escaped(text, limit: int = 200) -> str:
+    """Client-controlled text made safe for a log file or a terminal: cut to `limit` characters, and every control
+    character (C0 with newline and ESC, DEL, C1, the Unicode line and paragraph separators) written as an escape."""
+    s = str(text)
+    s = s if len(s) <= limit else s[:limit] + '...'
+    return _CONTROL.sub(lambda m: f'\\x{ord(m.group()):02x}' if ord(m.group()) < 0x100 else f'\\u{ord(m.group()):04x}', s)
 
 SERVER_LOGS = ('trials.jsonl', 'rejects.jsonl')      # the server's own logs beside the per-trial logs
 
@@ -156,21 +182,47 @@ def check_trial_log(path) -> list[str]:
         if e.get('outcome') not in TRIAL_OUTCOMES: probs.append(f"{p}: outcome {e.get('outcome')!r} is not one of {TRIAL_OUTCOMES}")
     return probs
 
-def read_trials(log_dir) -> list[dict]:
-    "The end records of every closed trial under `log_dir` (its per-trial logs, sorted by start time)."
-    ends = []
+def read_trials(log_dir, unended: list | None = None) -> list[dict]:
+    """The end records of every closed trial under `log_dir` (its per-trial logs, sorted by start time). A log without an
+    end line (a trial still open, or a server killed mid-trial) is not one: it is appended to `unended` when given, and
+    a warning names such logs (the server closes them as `interrupted` when it starts again on this folder)."""
+    ends, skipped = [], []
     for f in trial_log_paths(log_dir):
         lines = read_trial_log(f)
         if lines and lines[-1].get('event') == 'end': ends.append(lines[-1])
+        else: skipped.append(f)
+    if unended is not None: unended.extend(skipped)
+    if skipped:
+        warnings.warn(f"read_trials: {len(skipped)} trial log(s) under {log_dir} have no end line and are not counted "
+                      f"(open, or the server was killed): {', '.join(p.name for p in skipped[:5])}" + (' ...' if len(skipped) > 5 else ''),
+                      stacklevel=2)
     return sorted(ends, key=lambda e: (e.get('started', 0), e['session_id']))
+
+def interrupted_end(path, now: float) -> dict | None:
+    """The end line for the trial log `path` when it has none (its server was killed): outcome `interrupted`, at the
+    time of its last line, with what the log shows (frames, steps); None when it has one, or no start line."""
+    lines = read_trial_log(path)
+    if not lines or lines[-1].get('event') == 'end' or lines[0].get('event') != 'start': return None
+    st, frames = lines[0], [l for l in lines if l.get('event') == 'frame']
+    last = max((l.get('time') for l in lines if isinstance(l.get('time'), (int, float))), default=st.get('time'))
+    return {'event': 'end', 'session_id': st.get('session_id'), 'time': last, 'task_id': st.get('task_id', ''),
+            'robot_id': st.get('robot_id', ''), 'method': st.get('method'), 'instruction': st.get('instruction'),
+            'outcome': 'interrupted', 'reason': 'the server stopped during the trial (closed when it started again)',
+            'note': '', 'frames_received': len(frames), 'steps': sum(len(l.get('actions') or [l.get('action')]) for l in frames if l.get('action') is not None),
+            'decisions': None, 'rejected_requests': sum(l.get('event') == 'reject' for l in lines), 'stopped_by': None,
+            'waypoints_reached': None, 'sub_instructions_total': None, 'metadata': st.get('metadata', {}), 'token_id': st.get('token_id'),
+            'started': st.get('time'), 'duration_s': round(last - st['time'], 3) if isinstance(st.get('time'), (int, float)) else None,
+            'recovered_at': now}
 
 class TrialLog:
     "The append-only JSONL log of one trial."
     def __init__(self, path):
         self.path = Path(path); self.path.parent.mkdir(parents=True, exist_ok=True)
         self._f = open(self.path, 'a', encoding='utf-8', errors='backslashreplace')
-    def write(self, rec: dict) -> None:
+    def write(self, rec: dict, sync: bool = False) -> None:
+        "Append one line, flushed; `sync`: also on disk (fsync) before returning (the end line)."
         self._f.write(_line(rec)); self._f.flush()
+        if sync: os.fsync(self._f.fileno())
     def close(self) -> None:
         if not self._f.closed: self._f.close()
 
@@ -269,16 +321,73 @@ class TrialRegistry:
         self.trials_logged, self.rejects_logged, self._opening = 0, 0, 0
         self._lock, self.model_lock = threading.Lock(), threading.Lock()
         self._agents: list = []                                      # idle agents, reused (models stay loaded)
+        self._pending: dict[tuple, threading.Event] = {}             # (token id, client token) -> an open in progress
+        self._decoding = threading.BoundedSemaphore(config.max_decoding_frames)
+        self._reject_windows: OrderedDict[str, list] = OrderedDict()  # client -> [time of its last line, refused since]
+        self.recovered = self.recover()                              # trial logs a killed server left open
+        self.trials_logged = len(read_trials(self.log_dir))         # the counters go on from what the folder holds
+
+    # -- after a crash ---------------------------------------------------------------------------------------------
+    def recover(self) -> list[str]:
+        """Close every trial log of `log_dir` left without an end line (its server was killed) as `interrupted`, at the
+        time of its last line; the session ids closed. One server per log folder: another one's open trials would be
+        closed too."""
+        done = []
+        for p in trial_log_paths(self.log_dir):
+            try: end = interrupted_end(p, self.clock())
+            except (OSError, UnicodeDecodeError) as e:
+                log.warning('route2step deploy: trial log %s could not be read to recover it: %s', p, e); continue
+            if end is None: continue
+            raw = p.read_bytes()
+            with open(p, 'r+b') as f:
+                f.truncate(raw.rfind(b'\n') + 1)                         # a line cut by the kill goes (it was never written whole)
+                f.seek(0, os.SEEK_END); f.write(_line(end).encode('utf-8', 'backslashreplace')); f.flush(); os.fsync(f.fileno())
+            with open(self.log_dir / 'trials.jsonl', 'a', encoding='utf-8', errors='backslashreplace') as f:
+                f.write(_line(end)); f.flush(); os.fsync(f.fileno())
+            done.append(end['session_id'])
+        if done: log.warning('route2step deploy: closed %d trial log(s) a stopped server left open as interrupted', len(done))
+        return done
 
     # -- the server's reject log ----------------------------------------------------------------------------
     def log_reject(self, status: int, reason: str, **what) -> None:
-        "A refused request that belongs to no trial of its sender (a wrong token, another robot's session): `rejects.jsonl`."
-        rec = {'event': 'reject', 'time': self.clock(), 'status': status, 'reason': reason[:300],
-               **{k: (v[:200] if isinstance(v, str) else v) for k, v in what.items()}}
+        """A refused request that belongs to no trial of its sender (a wrong token, another robot's session), in
+        `rejects.jsonl` and on the terminal, at most one line per client (its address, else its token) per
+        `reject_log_interval_s`: a line's `count` is the requests it stands for (itself and those refused since the
+        client's line before). Every client-controlled string is escaped; the file rotates at `max_reject_log_bytes`."""
+        now, c = self.clock(), self.config
+        client = str(what.get('client') or what.get('token_id') or '-')
         with self._lock:
             self.rejects_logged += 1
-            with open(self.log_dir / 'rejects.jsonl', 'a', encoding='utf-8', errors='backslashreplace') as f: f.write(_line(rec))
-        log.warning('route2step deploy: refused %s (%d): %s', what.get('path', ''), status, reason)
+            w = self._reject_windows.get(client)
+            if w is not None and now - w[0] < c.reject_log_interval_s:
+                w[1] += 1; return                                    # counted; the client's next line says how many
+            count = 1 + (w[1] if w else 0)
+            self._reject_windows[client] = [now, 0]; self._reject_windows.move_to_end(client)
+            while len(self._reject_windows) > 4096: self._flush_window(*self._reject_windows.popitem(last=False))
+            rec = {'event': 'reject', 'time': now, 'status': status, 'reason': escaped(reason, 300), 'count': count,
+                   **{k: (escaped(v) if isinstance(v, str) else v) for k, v in what.items()}}
+            self._write_reject(rec)
+        more = f' ({count} refused from {escaped(client)} since its last line)' if count > 1 else ''
+        log.warning('route2step deploy: refused %s (%d): %s%s', rec.get('path', ''), status, rec['reason'], more)
+
+    def _write_reject(self, rec: dict) -> None:
+        "Append to rejects.jsonl (the registry's lock held), rotating it to rejects.jsonl.1 at `max_reject_log_bytes`."
+        p, line = self.log_dir / 'rejects.jsonl', _line(rec)
+        try: size = p.stat().st_size
+        except FileNotFoundError: size = 0
+        if size and size + len(line.encode('utf-8', 'backslashreplace')) > self.config.max_reject_log_bytes:
+            os.replace(p, p.with_name('rejects.jsonl.1'))
+        with open(p, 'a', encoding='utf-8', errors='backslashreplace') as f: f.write(line)
+
+    def _flush_window(self, client: str, window: list) -> None:
+        if window[1]:
+            self._write_reject({'event': 'reject', 'time': self.clock(), 'status': None, 'reason': 'refused since the line before',
+                                'count': window[1], 'client': escaped(client)})
+
+    def flush_rejects(self) -> None:
+        "Write the requests refused since each client's last line (at shutdown): the lines' counts then add up to `rejects_logged`."
+        with self._lock:
+            for client, w in self._reject_windows.items(): self._flush_window(client, w); w[1] = 0
 
     # -- opening and closing ----------------------------------------------------------------------------
     def _opened(self, s: Session) -> dict:
@@ -296,10 +405,22 @@ class TrialRegistry:
                                            for n, v in (('robot_id', robot_id), ('task_id', task_id), ('client_token', client_token)))
         metadata = check_metadata(metadata, c)
         self.reap()
+        key = (token_id, client_token)
+        while client_token:                                          # a retried open: the session it opened, or wait for it
+            with self._lock:
+                if key in self.tokens and self.tokens[key] in self.sessions: return self._opened(self.sessions[self.tokens[key]])
+                pending = self._pending.get(key)
+                if pending is None: self._pending[key] = threading.Event(); break      # this request opens it
+            if not pending.wait(timeout=120):
+                raise SessionError(503, 'an open with this client_token is still being prepared; retry later')
+        try: return self._open(c, instruction, robot_id, task_id, metadata, client_token, token_id)
+        finally:
+            if client_token:
+                with self._lock: ev = self._pending.pop(key, None)
+                if ev is not None: ev.set()
+
+    def _open(self, c, instruction, robot_id, task_id, metadata, client_token, token_id) -> dict:
         with self._lock:
-            key = (token_id, client_token)
-            if client_token and key in self.tokens and self.tokens[key] in self.sessions:
-                return self._opened(self.sessions[self.tokens[key]])
             if len(self.sessions) + self._opening >= c.max_sessions:
                 raise SessionError(503, f'server is full: {len(self.sessions)} open sessions (limit {c.max_sessions}); retry later')
             mine = sum(s.token_id == token_id for s in self.sessions.values())
@@ -370,7 +491,7 @@ class TrialRegistry:
                'stopped_by': s.stopped_by, 'waypoints_reached': waypoints_reached, 'sub_instructions_total': sub_instructions_total,
                'metadata': s.metadata, 'token_id': s.token_id, 'started': s.started, 'duration_s': round(now - s.started, 3)}
         try:
-            s.log.write(end)
+            s.log.write(end, sync=True)                              # on disk before the reply says the trial is closed
         finally:
             s.log.close()
             try: s.agent.reset(''); reusable = True                  # the frame history goes now, not when the agent is reused
@@ -383,7 +504,8 @@ class TrialRegistry:
                 if reusable: self._agents.append(s.agent)
         with self._lock:
             self.trials_logged += 1
-            with open(self.log_dir / 'trials.jsonl', 'a', encoding='utf-8', errors='backslashreplace') as f: f.write(_line(end))
+            with open(self.log_dir / 'trials.jsonl', 'a', encoding='utf-8', errors='backslashreplace') as f:
+                f.write(_line(end)); f.flush(); os.fsync(f.fileno())
         return end
 
     def end(self, sid: str, outcome: str, waypoints_reached: int | None = None, sub_instructions_total: int | None = None,
@@ -436,11 +558,12 @@ class TrialRegistry:
                     if now - s.last_seen > (self.config.verdict_ttl_s if s.stopped_by else self.config.session_ttl_s)]
 
     def shutdown(self) -> int:
-        "Close every open trial as `interrupted` (server stopping); how many."
+        "Close every open trial as `interrupted` (server stopping), and write the reject counts still held; how many trials."
         with self._lock: open_ = list(self.sessions.values())
         for s in open_:
             with s.lock:
                 if s.session_id in self.sessions: self._close(s, 'interrupted', 'server shut down during the trial')
+        self.flush_rejects()
         return len(open_)
 
     # -- frames ---------------------------------------------------------------------------------------------
@@ -474,7 +597,7 @@ class TrialRegistry:
         if s.stopped_by is not None:
             raise SessionError(409, f'the trial has stopped ({s.stopped_by}); end it with POST /sessions/{sid}/end')
         t0 = time.perf_counter()
-        rgb = decode_frame(data, self.config)
+        with self._decoding: rgb = decode_frame(data, self.config)     # at most max_decoding_frames decoded at once
         n_dec = len(getattr(s.agent, 'decisions', []))
         if s.steps >= self.config.max_steps:
             a, s.stopped_by = STOP, f'step limit ({self.config.max_steps})'
@@ -546,6 +669,8 @@ def read_tokens(path) -> list[str]:
     p = Path(path)
     try: text = p.read_text(encoding='utf-8')
     except FileNotFoundError: raise ValueError(f'{p}: no such token file') from None
+    if os.name == 'posix' and p.stat().st_mode & 0o077:
+        warnings.warn(f'{p}: the token file can be read by other users (mode {p.stat().st_mode & 0o777:o}); chmod 600 {p}', stacklevel=2)
     toks = [check_token(ln.strip(), f'{p} line {i}') for i, ln in enumerate(text.splitlines(), 1)
             if ln.strip() and not ln.strip().startswith('#')]
     if not toks: raise ValueError(f'{p}: the token file holds no token')
@@ -645,8 +770,8 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
         from fastapi.security import HTTPBearer
         from starlette.exceptions import HTTPException
         from starlette.concurrency import run_in_threadpool
-        from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
-        from typing import Annotated
+        from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
+        from typing import Annotated, Any
     except ImportError:
         raise ImportError("the deployment server needs FastAPI and uvicorn: pip install 'route2step[deploy]'") from None
     from contextlib import asynccontextmanager
@@ -660,6 +785,28 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
         expected_frame_index: int | None = None
         errors: list[dict] | None = None
 
+    # what the 2xx answers hold (documented, so that a client and a schema check can hold the server to them)
+    class Opened(BaseModel):
+        session_id: str; method: str; session_ttl_s: float; frame_width: int; frame_height: int; max_frame_bytes: int; max_steps: int
+    class SessionState(BaseModel):
+        session_id: str; instruction: str; robot_id: str; task_id: str; frames_received: int; steps: int; decisions: int
+        stopped_by: str | None; active_sub_instruction: str | None; execution_state: str | None; idle_s: float
+    class FrameReply(BaseModel):
+        session_id: str; frame_index: int; action: int; action_name: str; action_chunk: list[int]; replanned: bool
+        active_sub_instruction: str | None; execution_state: str | None; stop: bool; step: int; duplicate: bool
+    class TrialEnd(BaseModel):
+        event: Literal['end']; session_id: str; time: float; task_id: str; robot_id: str; method: str; instruction: str
+        outcome: Literal[TRIAL_OUTCOMES]; reason: str; note: str; frames_received: int; steps: int; decisions: int | None
+        rejected_requests: int; stopped_by: str | None; waypoints_reached: int | None; sub_instructions_total: int | None
+        metadata: dict; token_id: str | None; started: float; duration_s: float | None
+    class Health(BaseModel):
+        model_config = ConfigDict(extra='allow')                   # with a token: what the server runs (its info)
+        status: Literal['ok']; method: str | None = None; sessions_open: int | None = None
+        trials_logged: int | None = None; rejects_logged: int | None = None
+
+    # JSON Schema counts 262.0 as an integer: so does the server (a whole float is read as that int)
+    JsonInt = Annotated[int, BeforeValidator(lambda v: int(v) if isinstance(v, float) and v.is_integer() else v)]
+
     class OpenRequest(BaseModel):
         model_config = ConfigDict(extra='forbid', strict=True)
         instruction: str = Field(min_length=1, max_length=cfg.max_instruction_chars, pattern=r'[^ \t\n\r\f\v]')
@@ -672,8 +819,8 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
     class EndRequest(BaseModel):
         model_config = ConfigDict(extra='forbid', strict=True)
         outcome: Literal['success', 'failure', 'aborted']
-        waypoints_reached: int | None = Field(None, ge=0, le=cfg.max_sub_instructions)
-        sub_instructions_total: int | None = Field(None, ge=0, le=cfg.max_sub_instructions)
+        waypoints_reached: JsonInt | None = Field(None, ge=0, le=cfg.max_sub_instructions)
+        sub_instructions_total: JsonInt | None = Field(None, ge=0, le=cfg.max_sub_instructions)
         note: str = Field('', max_length=cfg.max_note_chars)
 
     @asynccontextmanager
@@ -715,7 +862,7 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
 
     def caller(request) -> str | None: return request.scope.get('route2step.token_id')
 
-    @app.get('/health', responses=answers(401))
+    @app.get('/health', responses={200: {'model': Health, 'description': 'up; with a token, what it runs'}, **answers(401)})
     def health(request: Request):
         "Up or not (no token needed); with a valid token also what the server runs. A token that is sent must be valid."
         return registry.health(full=tokens is None or caller(request) is not None)
@@ -724,18 +871,20 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
                      for name, op in (('SessionStatus', 'session_status'), ('SendFrame', 'send_frame'), ('EndSession', 'end_session'))}
 
     @app.post('/sessions', status_code=201, operation_id='open_session', dependencies=auth,
-              responses={201: {'description': 'the session opened', 'links': session_links}, **answers(400, 401, 413, 422, 429, 503)})
+              responses={201: {'model': Opened, 'description': 'the session opened', 'links': session_links}, **answers(400, 401, 413, 422, 429, 503)})
     def open_session(req: OpenRequest, request: Request):
         try: return registry.open(req.instruction, req.robot_id, req.task_id, req.metadata, req.client_token, token_id=caller(request))
         except SessionError as e: return error(e)
 
-    @app.get('/sessions/{sid}', operation_id='session_status', dependencies=auth, responses=answers(401, 403, 404, 410))
+    @app.get('/sessions/{sid}', operation_id='session_status', dependencies=auth,
+             responses={200: {'model': SessionState, 'description': 'the open session'}, **answers(401, 403, 404, 410, 422)})
     def session_status(sid: str, request: Request):
         try: return registry.status(sid, caller(request))
         except SessionError as e: return error(e)
 
     @app.post('/sessions/{sid}/frames', operation_id='send_frame', dependencies=auth,
-              responses=answers(400, 401, 403, 404, 409, 410, 413, 415, 422, 500),
+              responses={200: {'model': FrameReply, 'description': 'the action for this frame'},
+                         **answers(400, 401, 403, 404, 409, 410, 413, 415, 422, 500)},
               openapi_extra={'requestBody': {'required': True, 'content': {'image/jpeg': {'schema': {
                   'type': 'string', 'format': 'binary', 'maxLength': cfg.max_frame_bytes}}}}})
     async def send_frame(sid: str, request: Request, frame_index: int = Query(..., ge=0)):
@@ -763,7 +912,7 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
         except (FrameError, SessionError) as fe: return error(fe)        # logged by the registry
 
     @app.post('/sessions/{sid}/end', operation_id='end_session', dependencies=auth,
-              responses=answers(400, 401, 403, 404, 410, 413, 422))
+              responses={200: {'model': TrialEnd, 'description': "the trial's end record"}, **answers(400, 401, 403, 404, 410, 413, 422)})
     def end_session(sid: str, req: EndRequest, request: Request):
         try: return registry.end(sid, req.outcome, req.waypoints_reached, req.sub_instructions_total, req.note, token_id=caller(request))
         except SessionError as e: return error(e)
@@ -786,6 +935,36 @@ def load_agent_factory(models_dir, method: str = 'level_separated', template: st
         a = copy.copy(proto); a.reset(''); return a                     # shares the models, not the episode state
     return make, {'models_dir': str(models_dir), 'agent': type(proto).__name__, 'template': template}
 
+def guarded_h11(header_timeout_s: float):
+    """uvicorn's h11 protocol that closes a connection which has not sent a whole request head within
+    `header_timeout_s` (uvicorn itself times out only idle keep-alive connections: a client that sends half a request
+    and waits would hold its connection for ever)."""
+    from uvicorn.protocols.http.h11_impl import H11Protocol
+    class GuardedH11Protocol(H11Protocol):
+        _head_timer = None
+        def connection_made(self, transport):
+            super().connection_made(transport); self._arm()
+        def data_received(self, data):
+            if self._head_timer is None and (self.cycle is None or self.cycle.response_complete): self._arm()
+            super().data_received(data)
+            if self.cycle is not None and not self.cycle.response_complete: self._disarm()   # the head is in
+        def connection_lost(self, exc):
+            self._disarm(); super().connection_lost(exc)
+        def _arm(self): self._head_timer = self.loop.call_later(header_timeout_s, self._head_timeout)
+        def _disarm(self):
+            if self._head_timer is not None: self._head_timer.cancel(); self._head_timer = None
+        def _head_timeout(self):
+            self._head_timer = None
+            if (self.cycle is None or self.cycle.response_complete) and not self.transport.is_closing(): self.transport.close()
+    return GuardedH11Protocol
+
+def uvicorn_config(app, config: ServerConfig, **kw):
+    """The uvicorn settings of the server: the connection limit (`max_connections`), the request-head timeout, a 5 s
+    keep-alive, and no proxy headers (a local user could otherwise set the logged client with X-Forwarded-For)."""
+    import uvicorn
+    return uvicorn.Config(app, http=guarded_h11(config.request_header_timeout_s), limit_concurrency=config.max_connections,
+                          timeout_keep_alive=5, proxy_headers=False, **kw)
+
 def serve(make_agent: Callable[[], object], config: ServerConfig, *, method: str = 'route2step', info: dict | None = None,
           host: str = '127.0.0.1', port: int = 8765, log_level: str = 'warning', ready: threading.Event | None = None,
           tokens: Tokens | None = None, ssl_certfile: str | None = None, ssl_keyfile: str | None = None):
@@ -795,15 +974,23 @@ def serve(make_agent: Callable[[], object], config: ServerConfig, *, method: str
     except ImportError: raise ImportError("the deployment server needs FastAPI and uvicorn: pip install 'route2step[deploy]'") from None
     if bool(ssl_certfile) != bool(ssl_keyfile): raise ValueError('TLS needs both ssl_certfile and ssl_keyfile')
     reg = TrialRegistry(make_agent, config, method, info)
-    server = uvicorn.Server(uvicorn.Config(create_app(reg, tokens), host=host, port=port, log_level=log_level,
+    server = uvicorn.Server(uvicorn_config(create_app(reg, tokens), config, host=host, port=port, log_level=log_level,
                                            ssl_certfile=ssl_certfile, ssl_keyfile=ssl_keyfile))
     if ready is not None:
         def watch():
             while not server.started and not server.should_exit: time.sleep(0.02)
             ready.set()
         threading.Thread(target=watch, daemon=True).start()
+    # uvicorn stops gracefully on SIGINT or SIGTERM, then raises the signal again under the handler it found: Ctrl-C
+    # comes back as KeyboardInterrupt, and SIGTERM under a handler that only notes it (the default one would kill the
+    # process before the caller prints its summary)
+    import signal
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGTERM, lambda *_: None) if main else None
     try: server.run()
-    except KeyboardInterrupt: pass                          # uvicorn re-raises Ctrl-C after its graceful shutdown
+    except KeyboardInterrupt: pass
+    finally:
+        if main: signal.signal(signal.SIGTERM, old)
     return reg
 
 class BackgroundServer:
@@ -816,7 +1003,7 @@ class BackgroundServer:
         self.token = (token or new_token()) if auth else None
         self.registry = TrialRegistry(make_agent, config, method, info)
         app = create_app(self.registry, Tokens([self.token]) if auth else None)
-        self.server = uvicorn.Server(uvicorn.Config(app, host=host, port=self.port, log_level='warning',
+        self.server = uvicorn.Server(uvicorn_config(app, config, host=host, port=self.port, log_level='warning',
                                                     ssl_certfile=ssl_certfile, ssl_keyfile=ssl_keyfile))
         self.url = f"{'https' if ssl_certfile else 'http'}://{host}:{self.port}"
         self.headers = {'Authorization': f'Bearer {self.token}'} if auth else {}

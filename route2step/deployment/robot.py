@@ -18,8 +18,8 @@ from ..layout import profile_settings
 
 # %% auto #0
 __all__ = ['Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver', 'TrialResult',
-           'ServerError', 'run_trial', 'client_token', 'robot_client', 'deploy_settings', 'trial_plan',
-           'simulated_trials', 'drive_robot']
+           'ServerError', 'run_trial', 'client_token', 'is_loopback_url', 'robot_client', 'deploy_settings',
+           'trial_plan', 'simulated_trials', 'drive_robot']
 
 # %% ../../nbs/46_robot.ipynb #e072410b
 @dataclass
@@ -251,6 +251,15 @@ def client_token(token_file=None, environ=None) -> str | None:
     t = env.get(TOKEN_ENV, '').strip()
     return check_token(t, f'${TOKEN_ENV}') if t else None
 
+def is_loopback_url(url: str) -> bool:
+    "Whether `url`'s host is this machine (localhost or a loopback address), read from the parsed URL, not its prefix."
+    import ipaddress
+    from urllib.parse import urlsplit
+    host = urlsplit(url).hostname or ''
+    if host == 'localhost': return True
+    try: return ipaddress.ip_address(host).is_loopback
+    except ValueError: return False
+
 def robot_client(server: str, token: str | None = None, ca_file=None, timeout: float = 60.0):
     """An `httpx.Client` on the deployment server at `server` that sends `token` as a bearer token and, for an https URL,
     verifies the server's certificate against `ca_file` (the lab's CA or the server's self-signed certificate; default:
@@ -258,7 +267,7 @@ def robot_client(server: str, token: str | None = None, ca_file=None, timeout: f
     import ssl, httpx
     if ca_file is not None and not Path(ca_file).is_file(): raise ValueError(f'{ca_file}: no such CA file')
     verify = ssl.create_default_context(cafile=str(ca_file)) if ca_file else True
-    if token is not None and not server.startswith('https://') and not server.split('//')[-1].startswith(('127.', 'localhost', '[::1]')):
+    if token is not None and not server.startswith('https://') and not is_loopback_url(server):
         import warnings
         warnings.warn(f'sending the token to {server} over plain HTTP: anyone on the network can read it; serve with TLS', stacklevel=2)
     headers = {'Authorization': f'Bearer {token}'} if token else {}

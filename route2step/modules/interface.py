@@ -5,6 +5,7 @@
 # %% ../../nbs/30_interface.ipynb #9b7630e4
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from dataclasses import dataclass, field
@@ -16,11 +17,12 @@ from ..core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT
 
 # %% auto #0
 __all__ = ['NORMAL', 'RECOVERING', 'RECOVERING_PREFIX', 'STOP_TOKEN', 'ACTION_TEXT', 'COMPACT', 'RECOVERING_RE',
-           'RELEASED_ACTION_KEYS', 'RELEASED', 'TEMPLATES', 'InterfaceState', 'serialize_state', 'parse_state',
-           'power_law_indices', 'mia_frame_indices', 'mag_frame_indices', 'actions_to_text', 'parse_action_chunk',
-           'PromptTemplate', 'released_sampling', 'released_mia_split', 'released_mia_indices', 'released_mag_indices',
-           'released_answer', 'parse_released_state', 'parse_released_actions', 'released_mia_view',
-           'released_mag_view', 'released_unified_view', 'query_text', 'ReleasedTemplate']
+           'RELEASED_ACTION_KEYS', 'RESEGMENT_MIN_CHARS', 'RELEASED', 'TEMPLATES', 'InterfaceState', 'serialize_state',
+           'parse_state', 'power_law_indices', 'mia_frame_indices', 'mag_frame_indices', 'actions_to_text',
+           'parse_action_chunk', 'PromptTemplate', 'released_sampling', 'released_mia_split', 'released_mia_indices',
+           'released_resegmentation_split', 'released_mag_indices', 'released_answer', 'parse_released_state',
+           'needs_resegmentation', 'parse_released_actions', 'released_mia_view', 'released_mag_view',
+           'released_unified_view', 'query_text', 'ReleasedTemplate', 'released_template']
 
 # %% ../../nbs/30_interface.ipynb #c019b10d
 NORMAL, RECOVERING = 'Normal', 'Recovering'
@@ -197,6 +199,17 @@ def released_mia_indices(n_frames: int, history: int = 13, recent: int = 3) -> l
     h, c = released_mia_split(n_frames, history, recent)
     return h + c
 
+def released_resegmentation_split(n_frames: int, history: int = 13, recent: int = 3, window: int = 60) -> tuple[list[int], list[int]]:
+    """(history frames, current frames) of the released MIA with re-segmentation on (the official RxR evaluation,
+    `--enable_m1_recursive_split`; `agent_dual_qwen2_5_lm.py` l. 483-488): the `recent` latest, and up to `history`
+    sampled from the latest `window` before them, [max(0, n_frames − window), n_frames − recent), with no gap; all
+    frames are current while there are fewer than `recent`. Every MIA call of that protocol, the first included, uses it."""
+    if n_frames <= 0: raise ValueError(f"MIA needs at least one frame, got n_frames={n_frames}")
+    if n_frames < recent: return [], list(range(n_frames))
+    pool = list(range(max(0, n_frames - window), n_frames - recent))
+    hist = pool if len(pool) <= history else [pool[i] for i in released_sampling(len(pool), history)]
+    return hist, list(range(n_frames - recent, n_frames))
+
 def released_mag_indices(n_frames: int, window: int = 40, n: int = 8) -> list[int]:
     "The released MAG's frames: `n` by `released_sampling` from the latest `window` frames."
     if n_frames <= 0: raise ValueError(f"MAG needs at least one frame, got n_frames={n_frames}")
@@ -218,12 +231,23 @@ def released_answer(text: str | None) -> str:
     return _RELEASED_LEAD_RE.sub('', re.sub(r'<think>.*?</think>', '', t, flags=re.S | re.I).strip())
 
 def parse_released_state(text: str | None) -> InterfaceState:
-    "MIA's reply read as the released agent reads it; the answer text is kept `verbatim` for MAG. Never None."
+    """MIA's reply read as the released agent reads it; the answer text is kept `verbatim` for MAG. Never None. A
+    `[STOP]` anywhere stops (the official agent returns STOP without calling MAG); `Recovering: [STOP]` is recorded as
+    Recovering (the official agent logs no state; the reply says it)."""
     a = released_answer(text)
-    if STOP_TOKEN in a.upper(): return InterfaceState(None, NORMAL, True, verbatim=a)
+    if STOP_TOKEN in a.upper(): return InterfaceState(None, RECOVERING if RECOVERING_RE.match(a) else NORMAL, True, verbatim=a)
     m = RECOVERING_RE.match(a)
     if m: return InterfaceState(a[m.end():].strip(), RECOVERING, verbatim=a)
     return InterfaceState(a, NORMAL, verbatim=a)
+
+RESEGMENT_MIN_CHARS = 31          # the official `len(...) > 30`, counted without whitespace
+
+def needs_resegmentation(answer: str | None) -> bool:
+    """Whether the released MIA segments its answer once more (re-segmentation on): the sub-instruction it read
+    (`released_answer`) has more than 30 characters that are not whitespace, is not `Recovering: ...` and holds no
+    `[STOP]` (`agent_dual_qwen2_5_lm.py` l. 99-101, 848-858)."""
+    a = (answer or '').strip()
+    return len(re.sub(r'\s', '', a)) >= RESEGMENT_MIN_CHARS and not RECOVERING_RE.match(a) and STOP_TOKEN not in a.upper()
 
 def parse_released_actions(text: str | None, max_actions: int = 3, digits: str = '01234') -> list[int]:
     "Up to `max_actions` actions read as the released agent reads them (`digits`: the digit fallback); none is `[STOP]`."
@@ -270,10 +294,15 @@ def query_text(messages: list[dict]) -> str:
 
 @dataclass(frozen=True)
 class ReleasedTemplate(PromptTemplate):
-    "The released checkpoints' protocol: their prompts, frame schedules, reply parsing and decoding limits (see above)."
+    """The released checkpoints' protocol: their prompts, frame schedules, reply parsing and decoding limits (see above).
+    `mia_resegmentation`: the official RxR evaluation's re-segmentation (MIA's schedule and its second query)."""
     max_tokens: ClassVar[dict] = {'mia': 256, 'mag': 32, 'unified': 32}
+    mia_resegmentation: bool = False
+    single_model_jpeg_quality: int | None = 85   # agent_single_action.py l. 160-168: each frame shown through a JPEG round trip
 
-    def mia_indices(self, n_frames: int) -> list[int]: return released_mia_indices(n_frames)
+    def mia_indices(self, n_frames: int) -> list[int]:
+        h, c = (released_resegmentation_split if self.mia_resegmentation else released_mia_split)(n_frames)
+        return h + c
 
     def mag_indices(self, n_frames: int) -> list[int]: return released_mag_indices(n_frames, self.mag_window, self.mag_frames)
 
@@ -308,4 +337,8 @@ RELEASED = ReleasedTemplate(
     unified_prompt="Global Instruction: {instruction}\nTask: Provide the next 3 actions to execute. " + _ACTIONS_TEXT,
     think=True)
 TEMPLATES = {t.name: t for t in (RELEASED, COMPACT)}
+
+def released_template(mia_resegmentation: bool = False) -> ReleasedTemplate:
+    "`RELEASED`, with the official RxR evaluation's MIA re-segmentation when `mia_resegmentation`."
+    return dataclasses.replace(RELEASED, mia_resegmentation=True) if mia_resegmentation else RELEASED
 

@@ -20,7 +20,8 @@ import numpy as np
 
 from ..core import STOP
 from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemplate, mag_frame_indices,
-                                  mia_frame_indices, parse_action_chunk, parse_state, actions_to_text, power_law_indices, ACTION_TEXT)
+                                  mia_frame_indices, parse_action_chunk, parse_state, actions_to_text, power_law_indices, ACTION_TEXT,
+                                  needs_resegmentation, released_answer)
 from ..world.navgrid import require
 
 # %% auto #0
@@ -28,7 +29,7 @@ __all__ = ['QWEN_SPECIAL', 'QWEN_CHAT_TEMPLATE', 'TINY_VOCAB_TEMPLATE_TEXT', 'TI
            'load_tower_weights', 'tiny_vision_config', 'tiny_qwen_config', 'build_tiny', 'load_local',
            'save_checkpoint', 'no_hf_progress_bars', 'check_frames', 'LocalBackend', 'ServerBackend', 'vision_tower',
            'frame_digest', 'window_order', 'tower_features', 'cached_vision', 'expand_image_tokens', 'MIAOutput',
-           'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
+           'jpeg_round_trip', 'uniform_frame_indices', 'MIA', 'MAG', 'UnifiedPolicy']
 
 # %% ../../nbs/31_models.ipynb #3a885a70
 QWEN_SPECIAL = ['<|endoftext|>', '<|im_start|>', '<|im_end|>', '<|vision_start|>', '<|vision_end|>', '<|image_pad|>', '<|video_pad|>']
@@ -237,7 +238,9 @@ class LocalBackend:
 
 class ServerBackend:
     """An OpenAI-compatible vision chat server (e.g. vLLM serving a checkpoint); frames go as JPEG data URLs (4:2:0, not
-    optimised, baseline, as the released code writes them) and each text part is stripped, as its `predict_openai` does."""
+    optimised, baseline, as the released code writes them) and each text part loses every `<image>` and is stripped, as
+    its `predict_openai` does to the query (`re.sub(r'<image>', '', q).strip()`: an instruction's own literal `<image>`
+    goes too; tests/golden/official_released.json holds such a case)."""
     def __init__(self, endpoint, max_new_tokens: int = 128, jpeg_quality: int = 90):
         self.endpoint, self.max_new_tokens, self.q = endpoint, max_new_tokens, jpeg_quality
 
@@ -253,7 +256,7 @@ class ServerBackend:
         for m in messages:
             if isinstance(m['content'], str): msgs.append(m); continue
             msgs.append({'role': m['role'], 'content': [{'type': 'image_url', 'image_url': {'url': self._url(next(frames))}} if c['type'] == 'image'
-                                                        else {**c, 'text': c['text'].strip()} for c in m['content']]})
+                                                        else {**c, 'text': c['text'].replace('<image>', '').strip()} for c in m['content']]})
         return chat_text(self.endpoint, msgs, temperature=temperature, max_tokens=max_new_tokens or self.max_new_tokens, seed=seed)
 
 # %% ../../nbs/31_models.ipynb #826eb326
@@ -322,6 +325,16 @@ class MIAOutput:
     state: InterfaceState | None
     raw: str
     frames_used: list[int]
+    first_raw: str | None = None          # with re-segmentation: the first reply, which the second query segmented again
+
+def jpeg_round_trip(frame: np.ndarray, quality: int = 85) -> np.ndarray:
+    """`frame` (H×W×3 uint8) encoded as JPEG at `quality` with PIL's defaults and decoded again, as the official
+    single-model agent shows every frame (`agent_single_action.py` l. 160-168: `image.save(buffer, format="JPEG",
+    quality=self.jpeg_quality)`, then `.convert("RGB")`)."""
+    from PIL import Image
+    buf = io.BytesIO(); Image.fromarray(np.asarray(frame, dtype=np.uint8)).save(buf, format='JPEG', quality=int(quality))
+    buf.seek(0)
+    return np.array(Image.open(buf).convert('RGB'))
 
 def uniform_frame_indices(n_frames: int, n: int = 8) -> list[int]:
     "n frames spread uniformly over the history, always including the current one."
@@ -341,9 +354,15 @@ class MIA:
     def __call__(self, instruction: str, frames: Sequence[np.ndarray], temperature: float = 0.0, seed: int | None = None) -> MIAOutput:
         frames = check_frames(frames)
         idx = self.template.mia_indices(len(frames))
-        raw = self.backend.generate(self.template.mia_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed,
-                                    **_limit(self.template, 'mia'))
-        return MIAOutput(self.template.parse_mia(raw), raw, idx)
+        shown = [frames[i] for i in idx]
+        raw = self.backend.generate(self.template.mia_messages(instruction, len(idx)), shown, temperature, seed, **_limit(self.template, 'mia'))
+        first = None
+        if getattr(self.template, 'mia_resegmentation', False) and needs_resegmentation(released_answer(raw)):
+            # the official RxR agent asks once more, on the same frames, its answer in the instruction's place; the second
+            # reply replaces the first, and there is no third (agent_dual_qwen2_5_lm.py l. 856-875)
+            first, raw = raw, self.backend.generate(self.template.mia_messages(released_answer(raw), len(idx)), shown, temperature, seed,
+                                                    **_limit(self.template, 'mia'))
+        return MIAOutput(self.template.parse_mia(raw), raw, idx, first)
 
 class MAG:
     "Action Generation Module: up to three primitive actions that execute the interface's step from recent frames."
@@ -364,6 +383,10 @@ class UnifiedPolicy:
     def __call__(self, instruction: str, frames: Sequence[np.ndarray], temperature: float = 0.0, seed: int | None = None):
         frames = check_frames(frames)
         idx = uniform_frame_indices(len(frames))
-        raw = self.backend.generate(self.template.unified_messages(instruction, len(idx)), [frames[i] for i in idx], temperature, seed,
+        shown = [frames[i] for i in idx]
+        q = getattr(self.template, 'single_model_jpeg_quality', None)
+        if q and not isinstance(self.backend, ServerBackend):     # the released single model's local inference: a JPEG round trip
+            shown = [jpeg_round_trip(f, q) for f in shown]
+        raw = self.backend.generate(self.template.unified_messages(instruction, len(idx)), shown, temperature, seed,
                                     **_limit(self.template, 'unified'))
         return self.template.parse_unified(raw), raw, idx

@@ -32,11 +32,15 @@ def _takes_episode(method) -> bool:
     except (TypeError, ValueError): return False
     return any(p.name == 'episode' and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) or p.kind == p.VAR_KEYWORD for p in ps)
 
-def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS) -> dict:
+def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS, shortest_path: str = 'dataset') -> dict:
     """Run `agent` on `episode` in `env`; the per-episode record (trajectory, decisions, metrics).
 
     nDTW / SDTW are VLN-CE's, against `episode.gt_locations` (set by `data.load_split`); nDTW_resampled against the
-    reference path is recorded beside them. An episode without a goal (a test split) gets the trajectory and no metric."""
+    reference path is recorded beside them. An episode without a goal (a test split) gets the trajectory and no metric.
+    SPL's shortest path is the dataset's `info.geodesic_distance` (`shortest_path='dataset'`; the simulator's when the
+    episode has none) or the simulator's geodesic distance from the start to the goal at reset (`'simulator'`, as
+    habitat-lab's SPL); the record says which (`shortest_path`, `shortest_path_m`)."""
+    if shortest_path not in ('dataset', 'simulator'): raise ValueError(f"shortest_path must be 'dataset' or 'simulator', got {shortest_path!r}")
     obs, info = env.reset(options={'episode': episode})
     if _takes_episode(agent.reset): agent.reset(episode.instruction_text, episode=episode)
     else: agent.reset(episode.instruction_text)
@@ -51,8 +55,10 @@ def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS
         collisions += bool(info['collided'])
         if trunc: break
     if episode.has_goal:
-        l = episode.geodesic_distance if episode.geodesic_distance is not None else env.geodesic_distance(episode.start_position, episode.goal_position)
-        m = episode_metrics(P, D, called_stop, l, episode.gt_locations, reference_path=episode.reference_path)
+        own = shortest_path == 'dataset' and episode.geodesic_distance is not None
+        l = episode.geodesic_distance if own else env.geodesic_distance(episode.start_position, episode.goal_position)
+        m = {**episode_metrics(P, D, called_stop, l, episode.gt_locations, reference_path=episode.reference_path),
+             'shortest_path': 'dataset' if own else 'simulator', 'shortest_path_m': float(l)}
     else:
         m = {'steps': len(P) - 1, 'path_length': path_length(P), 'called_stop': called_stop, 'excluded': True,
              'exclusion_reason': 'no goal (test split): not scored'}

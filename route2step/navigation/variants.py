@@ -8,12 +8,14 @@ from __future__ import annotations
 import json
 import math
 import random
+from collections import Counter
 from dataclasses import dataclass, asdict
 from functools import partial
 from pathlib import Path
-from typing import Sequence
+from typing import Iterable, Mapping, Sequence
 
 from ..alignment import sources
+from ..core import atomic_write
 from ..layout import run_layout, profile_settings
 from ..alignment.sources import split_and_alignments
 
@@ -23,7 +25,8 @@ __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'CHECKPOINT_MODULES', '
            'use_one_cpu_thread', 'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'collect_rollouts',
            'finetune_config', 'train_checkpoint', 'submission_path', 'records_path', 'evaluate_variant',
            'evaluate_true_progress', 'make_true_progress_agent', 'released_backend', 'make_released_agent',
-           'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table', 'ordering']
+           'released_models_dir', 'evaluate_released', 'supervision_used', 'variant_table', 'ordering',
+           'recovery_triggered', 'recovery_routing_rows']
 
 # %% ../../nbs/43_variants.ipynb #171395c2
 @dataclass(frozen=True)
@@ -242,8 +245,8 @@ def records_path(root, cfg: dict, name: str, split: str | None = None, dataset: 
     profile's evaluation split, eval/<split>/<name>.jsonl on another; RxR's under eval/rxr/ in the same way."""
     from route2step.alignment.sources import checked_dataset
     P, V = run_layout(root, cfg), variant_settings(cfg)
-    if name == RELEASED_METHOD: return P.eval / f'{RELEASED_METHOD}.jsonl'      # the released checkpoints: the evaluation split only
     d = P.eval / ('' if checked_dataset(cfg, dataset) == 'r2r' else dataset)
+    if name == RELEASED_METHOD: return d / f'{RELEASED_METHOD}.jsonl'            # the released checkpoints: the evaluation split only
     return d / f'{name}.jsonl' if split in (None, V['eval_split']) else d / split / f'{name}.jsonl'
 
 def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
@@ -257,7 +260,7 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     from route2step.navigation.evaluate import evaluate, write_submission, default_shard
     from route2step.alignment.sources import load_profile_split
     P, V = run_layout(root, cfg), variant_settings(cfg)
-    if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress)
+    if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress, dataset=dataset)
     if name not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
     s = profile_settings(cfg).sft
     own = split in (None, V['eval_split'])
@@ -266,10 +269,12 @@ def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | N
     make_agent = partial(make_variant_agent, name, str(P.models), s.template, s.cache_features)
     make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
     del make_agent_check
-    make_env = sources.model_env_factory(root, cfg, dataset)                  # RxR-CE's episodes do not slide along walls (sources.slides_along_walls)
+    make_env = sources.model_env_factory(root, cfg, dataset)                  # sliding as the official evaluation (sources.slides_along_walls)
     out = records_path(root, cfg, name, split, dataset)
+    from route2step.navigation.evaluate import run_episode                   # SPL's shortest path as the released protocol takes it
     recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=name)
+                    max_steps=V['max_steps'], progress=progress, desc=name,
+                    run=partial(run_episode, shortest_path=sources.released_options(cfg, dataset).spl_shortest_path))
     if sp.is_test and (shard or default_shard())[1] == 1:
         rxr = all(e.instruction_id is not None for e in eps)
         dest = submission_path(root, cfg, name, split, dataset)
@@ -317,13 +322,15 @@ def released_backend(module: str, models_dir, url: str | None = None, served_mod
     return LocalBackend.from_path(folder)
 
 def make_released_agent(models_dir, mia_url: str | None = None, mag_url: str | None = None, mia_model: str | None = None,
-                        mag_model: str | None = None):
-    "Route2Step over the released MIA and MAG, under the released protocol (`interface.RELEASED`)."
+                        mag_model: str | None = None, mia_resegmentation: bool = False):
+    """Route2Step over the released MIA and MAG, under the released protocol (`interface.RELEASED`; with
+    `mia_resegmentation`, the official RxR evaluation's re-segmentation, `interface.released_template`)."""
     from route2step.modules.models import MIA, MAG
-    from route2step.modules.interface import RELEASED
+    from route2step.modules.interface import released_template
     from route2step.navigation.agent import Route2StepAgent
-    return Route2StepAgent(MIA(released_backend('mia', models_dir, mia_url, mia_model), RELEASED),
-                           MAG(released_backend('mag', models_dir, mag_url, mag_model), RELEASED))
+    t = released_template(mia_resegmentation)
+    return Route2StepAgent(MIA(released_backend('mia', models_dir, mia_url, mia_model), t),
+                           MAG(released_backend('mag', models_dir, mag_url, mag_model), t))
 
 def released_models_dir(root, cfg: dict) -> Path:
     "Where a profile keeps the released checkpoints: `<data_root>/models`."
@@ -332,19 +339,35 @@ def released_models_dir(root, cfg: dict) -> Path:
     d = Path(d)
     return (d if d.is_absolute() else Path(root) / d) / 'models'
 
-def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None, progress: bool = True) -> list[dict]:
-    "The released checkpoints on the profile's evaluation episodes; records in runs/<profile>/eval/released.jsonl."
+def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None, progress: bool = True, dataset: str = 'r2r') -> list[dict]:
+    """The released checkpoints on the profile's evaluation episodes of `dataset`, under the released protocol's options
+    for it (`sources.released_options`: the official script's defaults unless the profile says otherwise); records in
+    runs/<profile>/eval/released.jsonl (RxR: eval/rxr/), and beside them `released.protocol.json`: the options, the
+    languages of the split and which were kept."""
     import os
-    from route2step.navigation.evaluate import evaluate
-    from route2step.alignment.sources import load_profile_split
+    from route2step.navigation.evaluate import evaluate, run_episode
+    from route2step.alignment.sources import load_profile_split, released_options, split_files
+    from route2step.data import read_episodes
+    from route2step.results import to_jsonable
     P, V = run_layout(root, cfg), variant_settings(cfg)
+    opts = released_options(cfg, dataset)
     env = {k: os.environ.get(f'ROUTE2STEP_{k.upper()}') for k in ('mia_url', 'mag_url', 'mia_model', 'mag_model')}
-    make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env)
+    make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env, mia_resegmentation=opts.mia_resegmentation)
     try: make_agent()                                     # a missing checkpoint fails here, before any worker starts
     except FileNotFoundError as e: raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: data_root: {e}") from None
-    eps = pick_episodes(load_profile_split(root, cfg, V['eval_split']).episodes, V['eval_episodes'])
-    return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'{RELEASED_METHOD}.jsonl', shard=shard, workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD)
+    sp = load_profile_split(root, cfg, V['eval_split'], dataset)
+    eps = pick_episodes(sp.episodes, V['eval_episodes'])
+    out = records_path(root, cfg, RELEASED_METHOD, V['eval_split'], dataset)
+    every = read_episodes(split_files(root, cfg, V['eval_split'], dataset)[0])
+    langs = lambda es: dict(sorted(Counter(e.language or 'unknown' for e in es).items()))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out.with_name(f'{RELEASED_METHOD}.protocol.json')) as f:
+        json.dump(to_jsonable({'dataset': dataset, 'split': V['eval_split'], 'options': asdict(opts),
+                               'languages_in_split': langs(every), 'languages_kept': langs(sp.episodes),
+                               'episodes_in_split': len(every), 'episodes_kept': len(sp.episodes), 'episodes_evaluated': len(eps)}), f, indent=1)
+    return evaluate(sources.model_env_factory(root, cfg, dataset), make_agent, eps, out, shard=shard, workers=workers or V['workers'],
+                    max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD,
+                    run=partial(run_episode, shortest_path=opts.spl_shortest_path))
 
 
 # %% ../../nbs/43_variants.ipynb #63001c97
@@ -384,3 +407,24 @@ def ordering(table, metric: str = 'SR', order: Sequence[str] = PAPER_ORDER) -> d
     return {'metric': metric, 'order': have, 'values': [vals[v] for v in have], 'holds': not broken and len(have) == len(order),
             'strict': all(vals[a] > vals[b] for a, b in pairs) and len(have) == len(order), 'separated_by_ci': separated,
             'pairs': len(pairs), 'broken': broken}
+
+# %% ../../nbs/43_variants.ipynb #4d4e7273
+def recovery_triggered(records: Mapping[str, dict]) -> list[str]:
+    "Episode ids (sorted) whose record has at least one decision in state Recovering."
+    return sorted(i for i, r in records.items() if any(d.get('state') == 'Recovering' for d in r.get('decisions') or []))
+
+def recovery_routing_rows(fixed_normal: Mapping[str, dict], predicted: Mapping[str, dict], ids: Iterable[str]) -> list[dict]:
+    """The paired recovery-routing table's rows (metric, count, rate) for the evaluation episodes `ids`: the triggered
+    subset of `predicted` (the level-separated records), then fixed Normal against predicted routing on that subset."""
+    from route2step.metrics import paired_success
+    ids = list(ids)
+    triggered = recovery_triggered({i: predicted[i] for i in ids})
+    rows = [{'metric': 'Triggered episodes', 'count': f"{len(triggered)}/{len(ids)}", 'rate': 100 * len(triggered) / len(ids) if ids else float('nan')}]
+    if not triggered: return rows
+    c = paired_success({i: fixed_normal[i]['SR'] for i in ids}, {i: predicted[i]['SR'] for i in ids}, triggered)
+    return rows + [{'metric': 'Fixed Normal success', 'count': f"{c['A success']}/{c['episodes']}", 'rate': c['A SR']},
+                   {'metric': 'Predicted Recovering success', 'count': f"{c['B success']}/{c['episodes']}", 'rate': c['B SR']},
+                   {'metric': 'Net improvement', 'count': f"{c['net change']:+d}", 'rate': c['net change pp']},
+                   *[{'metric': label, 'count': str(c[k]), 'rate': None}
+                     for k, label in (('success→success', 'Success -> Success'), ('failure→failure', 'Failure -> Failure'),
+                                      ('failure→success', 'Failure -> Success'), ('success→failure', 'Success -> Failure'))]]

@@ -203,6 +203,19 @@ def profile_schema():
                      numbers_as_text=('width', 'height', 'hfov_deg'))
     Reproduce = section('Reproduce', {'lanes': (int, 1, {'ge': 1, 'description': 'a whole number >= 1'})}, "`route2step reproduce`.")
 
+    per_dataset = {'description': 'true or false, or a mapping of r2r / rxr to them (left out: the official script of the dataset)'}
+    def bool_or_per_dataset(cls, v):
+        if v is None or isinstance(v, bool): return v
+        if isinstance(v, dict) and set(v) <= {'r2r', 'rxr'} and all(isinstance(x, bool) for x in v.values()): return v
+        raise ValueError(f"must be true or false, or a mapping of r2r / rxr to them, got {v!r}")
+    Released = section('Released', {
+        'mia_resegmentation': (Any, None, per_dataset), 'english_only': (Any, None, per_dataset),
+        'single_model_jpeg_quality': (Optional[int], 85, {'ge': 1, 'le': 100, 'description': 'a whole number in [1, 100], or null: no round trip'}),
+        'spl_shortest_path': (Optional[Literal['simulator', 'dataset']], None,
+                              {'description': "simulator or dataset (left out: the simulator's under habitat, the dataset's in the embedded world)"})},
+        "The released protocol's options (`sources.released_options`): each official behaviour, its default the official script's for the dataset.",
+        per=pd.field_validator('mia_resegmentation', 'english_only')(bool_or_per_dataset))
+
     from route2step.core import FORWARD_STEP_M, TURN_ANGLE_DEG, SUCCESS_DISTANCE_M
     def fixed(name, value):
         def check(cls, v):
@@ -240,7 +253,7 @@ def profile_schema():
         'world': (Optional[World], None), 'sensor': (Sensor, Sensor()), 'espa': (Espa, Espa()),
         'vision': (Optional[Vision], None), 'sft': (Sft, Sft()), 'variants': (Variants, Variants()),
         'deploy': (Optional[Deploy], None), 'notebooks': (dict[str, dict[str, Any]], {}),
-        'reproduce': (Reproduce, Reproduce()), 'report': (Report, Report())},
+        'reproduce': (Reproduce, Reproduce()), 'report': (Report, Report()), 'released': (Released, Released())},
         "A run profile (configs/<name>.yaml).",
         step=fixed('FORWARD_STEP_M', FORWARD_STEP_M), turn=fixed('TURN_ANGLE_DEG', TURN_ANGLE_DEG),
         radius=fixed('SUCCESS_DISTANCE_M', SUCCESS_DISTANCE_M), numbers_as_text=('max_episode_steps',),
@@ -355,8 +368,9 @@ def show_profile(name, root=None) -> str:
     "Profile `name` (a name in configs/ or a path) as YAML with every default filled in, after a comment naming its file."
     import yaml
     cfg = load_profile(name, root)
+    from route2step.alignment.sources import released_options_text
     return (f"# {cfg['_path']}, with every default filled in (route2step profile show)\n"
-            + yaml.safe_dump(resolved_profile(cfg), sort_keys=False, width=120, allow_unicode=True))
+            + yaml.safe_dump(resolved_profile(cfg), sort_keys=False, width=120, allow_unicode=True) + released_options_text(cfg))
 
 def check_profiles(root=None, names: list[str] | None = None) -> dict[str, str | None]:
     "{profile file: None when it passes, else the problems} of the profiles `names` (default: every one in configs/)."
