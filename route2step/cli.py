@@ -392,7 +392,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument('--profile', default='embedded'); se.add_argument('--method', default='level_separated',
                     help="a variant (level_separated = Route2Step) or a frozen policy, optionally '+MIA' (e.g. unified+MIA)")
     se.add_argument('--models', help='checkpoint folder (default runs/<profile>/models)')
-    se.add_argument('--host', default='127.0.0.1', help='address to listen on (0.0.0.0 to accept the robot over the network)')
+    se.add_argument('--host', default='127.0.0.1', help="address to listen on: 127.0.0.1 (this machine only), or the address of the interface the robot reaches, e.g. 192.168.1.20 (never 0.0.0.0; see the README's Deploy safely)")
     se.add_argument('--port', type=int, default=8765); se.add_argument('--log-dir', help='trial logs (default runs/<profile>/deploy/served/<method>)')
     se.add_argument('--token-file', help='bearer tokens the server accepts, one a line (default: $ROUTE2STEP_TOKEN, else one is '
                                          'generated and printed once)')

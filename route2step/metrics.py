@@ -77,7 +77,7 @@ def ndtw(query, reference, threshold: float = SUCCESS_DISTANCE_M, distance=None)
 
 def _fast_dtw(q, r) -> float:
     try: from fastdtw import fastdtw
-    except ImportError: raise ImportError("dtw='fastdtw' needs the fastdtw package: pip install 'route2step[vlnce]'") from None
+    except ImportError: raise ImportError("dtw='fastdtw' needs the fastdtw package: pip install -e '.[vlnce]' in the route2step repository") from None
     return float(fastdtw(q, r, dist=lambda a, b: float(np.linalg.norm(np.asarray(b) - np.asarray(a))))[0])
 
 def vlnce_ndtw(positions, gt_locations, threshold: float = SUCCESS_DISTANCE_M, dtw: str = 'exact') -> float:

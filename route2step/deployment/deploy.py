@@ -284,7 +284,9 @@ def interface_of(agent) -> tuple[str | None, str | None]:
     return None, None
 
 _SESSION_ID = re.compile(r'[0-9a-f]{32}')
-_BLANK = ' \t\n\r\f\v'                  # an instruction of these only is empty (the schema's pattern says the same)
+# an instruction of these only is empty: JSON Schema's (ECMAScript's) \s, which the schema's pattern uses too, so that an
+# instruction of no-break spaces (U+00A0) is refused by both
+_BLANK = ' \t\n\v\f\r\u00a0\u1680\u2000\u2001\u2002\u2003\u2004\u2005\u2006\u2007\u2008\u2009\u200a\u2028\u2029\u202f\u205f\u3000\ufeff'
 
 def _shown(sid: str) -> str: return sid if len(sid) <= 64 else sid[:64] + '...'
 
@@ -762,7 +764,7 @@ def _problem_of(exc) -> dict:
             'errors': [{'loc': [str(x) for x in e.get('loc', ())], 'msg': str(e.get('msg', '')), 'type': str(e.get('type', ''))} for e in errs[:20]]}
 
 def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every_s: float | None = None):
-    """The FastAPI app of a `TrialRegistry` (needs the `deploy` extra). With `tokens` every route but GET /health needs
+    """The FastAPI app of a `TrialRegistry` (needs the `deploy` extra). With `tokens` every route but GET /health and the API description (/openapi.json, /docs, /redoc) needs
     `Authorization: Bearer <token>`; without, none does (loopback use only)."""
     try:
         from fastapi import FastAPI, Request, Query, Depends
@@ -773,7 +775,7 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
         from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
         from typing import Annotated, Any
     except ImportError:
-        raise ImportError("the deployment server needs FastAPI and uvicorn: pip install 'route2step[deploy]'") from None
+        raise ImportError("the deployment server needs FastAPI and uvicorn: pip install -e '.[deploy]' in the route2step repository") from None
     from contextlib import asynccontextmanager
     cfg = registry.config
 
@@ -809,7 +811,7 @@ def create_app(registry: TrialRegistry, tokens: Tokens | None = None, reap_every
 
     class OpenRequest(BaseModel):
         model_config = ConfigDict(extra='forbid', strict=True)
-        instruction: str = Field(min_length=1, max_length=cfg.max_instruction_chars, pattern=r'[^ \t\n\r\f\v]')
+        instruction: str = Field(min_length=1, max_length=cfg.max_instruction_chars, pattern='[^' + _BLANK + ']')
         robot_id: str = Field('', max_length=cfg.max_id_chars)
         task_id: str = Field('', max_length=cfg.max_id_chars)
         metadata: Annotated[dict, WithJsonSchema(metadata_schema(cfg))] = Field(default_factory=dict)
@@ -971,7 +973,7 @@ def serve(make_agent: Callable[[], object], config: ServerConfig, *, method: str
     """Run the deployment server until interrupted (uvicorn); `ready` is set once it accepts connections. `tokens`: the
     bearer tokens it accepts (None: no authentication); `ssl_certfile` + `ssl_keyfile`: HTTPS through uvicorn's own TLS."""
     try: import uvicorn
-    except ImportError: raise ImportError("the deployment server needs FastAPI and uvicorn: pip install 'route2step[deploy]'") from None
+    except ImportError: raise ImportError("the deployment server needs FastAPI and uvicorn: pip install -e '.[deploy]' in the route2step repository") from None
     if bool(ssl_certfile) != bool(ssl_keyfile): raise ValueError('TLS needs both ssl_certfile and ssl_keyfile')
     reg = TrialRegistry(make_agent, config, method, info)
     server = uvicorn.Server(uvicorn_config(create_app(reg, tokens), config, host=host, port=port, log_level=log_level,

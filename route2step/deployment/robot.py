@@ -111,7 +111,7 @@ class Go2D455Driver:
 
     def start(self) -> 'Go2D455Driver':
         try: import pyrealsense2 as rs
-        except ImportError: raise ImportError("the GO2 driver needs the RealSense SDK: pip install 'route2step[robot]' (pyrealsense2)") from None
+        except ImportError: raise ImportError("the GO2 driver needs the RealSense SDK: pip install -e '.[robot]' in the route2step repository (pyrealsense2)") from None
         try:
             from unitree_sdk2py.core.channel import ChannelFactoryInitialize
             from unitree_sdk2py.go2.sport.sport_client import SportClient

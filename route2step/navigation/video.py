@@ -225,7 +225,7 @@ def imageio_module():
         import imageio.v2 as iio
         import imageio_ffmpeg  # noqa: F401
     except ImportError:
-        raise ImportError("episode videos need imageio and imageio-ffmpeg: pip install 'route2step[video]'") from None
+        raise ImportError("episode videos need imageio and imageio-ffmpeg: pip install -e '.[video]' in the route2step repository") from None
     return iio
 
 def write_video(frames: Iterable[np.ndarray], path, *, fps: float = 4) -> int:

@@ -549,7 +549,7 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
     root, cfg = Path(root), as_profile(cfg)
     check_notebook_settings(root, cfg)                    # a misspelt notebook parameter fails now, not after the stages
     try: import papermill  # noqa: F401  (the notebooks run under `python -m papermill`)
-    except ImportError: raise SystemExit("route2step reproduce needs papermill: pip install 'route2step[dev]'") from None
+    except ImportError: raise SystemExit("route2step reproduce needs papermill: pip install -e '.[dev]' in the route2step repository") from None
     lanes = reproduce_lanes(cfg, lanes)
     nbs = paper_notebooks(root, notebooks)
     L = run_layout(root, cfg)

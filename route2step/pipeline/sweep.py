@@ -61,7 +61,7 @@ def run_sweep(root, cfg: Profile, notebook: str, grid: dict[str, list], *, out=N
     cfg = as_profile(cfg)
     import pandas as pd
     try: import papermill as pm
-    except ImportError: raise SystemExit("route2step sweep needs papermill: pip install 'route2step[dev]'") from None
+    except ImportError: raise SystemExit("route2step sweep needs papermill: pip install -e '.[dev]' in the route2step repository") from None
     root = Path(root)
     nb = find_notebook(root, notebook)
     have = notebook_parameters(nb)

@@ -27,7 +27,7 @@ def require(module: str, extra: str):
     import importlib
     try: return importlib.import_module(module)
     except ImportError as e:
-        raise ImportError(f"{module} is needed here but is not installed: pip install 'route2step[{extra}]' ({e})") from None
+        raise ImportError(f"{module} is needed here but is not installed: pip install -e '.[{extra}]' in the route2step repository (the {extra} extra; {e})") from None
 
 # %% ../../nbs/11_navgrid.ipynb #977bd0d6
 def load_mesh(path: str | Path):
@@ -334,7 +334,7 @@ def move_batch(g: NavGrid, positions, headings, distance: float = FORWARD_STEP_M
     f = np.stack([-np.sin(h), np.zeros_like(h), -np.cos(h)], 1)
     n = max(1, int(math.ceil(distance / substep)))
     kernel = move_kernel() if compiled is not False else None
-    if compiled and kernel is None: raise ImportError("move_batch(compiled=True) needs numba (pip install 'route2step[world]')")
+    if compiled and kernel is None: raise ImportError("move_batch(compiled=True) needs numba (pip install -e '.[world]' in the route2step repository)")
     if kernel is not None:
         out, hits = kernel(g.heights, g.index, float(g.x0), float(g.z0), float(g.res), float(g.max_step), np.ascontiguousarray(p0),
                            np.ascontiguousarray(f), float(distance), n, bool(sliding), 1)
