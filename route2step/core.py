@@ -20,8 +20,8 @@ import numpy as np
 __all__ = ['HYPOTHESIS_PROFILE', 'STOP', 'MOVE_FORWARD', 'TURN_LEFT', 'TURN_RIGHT', 'FORWARD_STEP_M', 'TURN_ANGLE_DEG',
            'MAX_EPISODE_STEPS', 'SUCCESS_DISTANCE_M', 'load_hypothesis_profile', 'Action', 'succeeded', 'as_action',
            'wrap_angle', 'angular_distance', 'heading_from_quaternion', 'quaternion_from_heading', 'forward_vector',
-           'Pose', 'Episode', 'Trajectory', 'rollout_poses', 'Alignment', 'semantic_waypoints', 'atomic_write',
-           'cpu_threads']
+           'Pose', 'Episode', 'Trajectory', 'rollout_poses', 'Alignment', 'semantic_waypoints', 'file_mode',
+           'atomic_write', 'cpu_threads']
 
 # %% ../nbs/00_core.ipynb #5de06d5b
 HYPOTHESIS_PROFILE = 'route2step-tests'
@@ -384,9 +384,20 @@ def semantic_waypoints(trajectory: Trajectory, alignment: Alignment) -> list[Pos
     return [trajectory.pose(alignment.segment_end(k)) for k in range(alignment.n)]
 
 # %% ../nbs/00_core.ipynb #54780315
+def file_mode() -> int:
+    """The permissions a new file gets here: 0o666 less the process's umask (read from /proc where it can be, since
+    setting the umask to read it would race with other threads creating files)."""
+    try:
+        for line in Path('/proc/self/status').read_text().splitlines():
+            if line.startswith('Umask:'): return 0o666 & ~int(line.split()[1], 8)
+    except OSError: pass
+    m = os.umask(0o022); os.umask(m)
+    return 0o666 & ~m
+
 @contextmanager
 def atomic_write(path: str | os.PathLike, mode: str = 'w', encoding: str | None = 'utf-8') -> Iterator[Any]:
-    "Open a temporary file beside `path` for writing; on success rename it to `path`, on error delete it."
+    """Open a temporary file beside `path` for writing; on success rename it to `path`, on error delete it. The file
+    gets the permissions a plain `open` would give it (`file_mode`), not the temporary's 0600."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f'.{path.name}.', suffix='.tmp', dir=path.parent)
@@ -397,6 +408,7 @@ def atomic_write(path: str | os.PathLike, mode: str = 'w', encoding: str | None 
             yield f
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, file_mode())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp): os.unlink(tmp)

@@ -54,6 +54,8 @@ def test_video_of_one_episode(smoke_run):
     assert v.is_file() and str(v.relative_to(d)) in r.stdout.replace(str(d) + '/', '')
     info = video_info(v)
     assert (info['frames'], info['width'], info['height']) == (len(rec['positions']), *FRAME_SIZE)   # one frame per step (+ the start)
+    side = v.with_suffix('.json')                       # the episode's JSON beside it, readable as the video is (not 0600)
+    assert side.is_file() and side.stat().st_mode & 0o777 == v.stat().st_mode & 0o777
 
 
 def test_video_bad_input_names_it_and_writes_nothing(smoke_run):
@@ -123,14 +125,17 @@ def test_report_in_a_headless_browser(smoke_run, report):
                                     ".map(r => [r.dataset.method, r.cells[1].textContent, r.cells[arguments[0]].getAttribute('data-v')])", col)
         head = lambda name: b.find_element(By.XPATH, f"//table[@id='episodes']/thead/tr/th[text()='{name}']")
         start = visible(5)
+        # SPL and nDTW are percentages in the episodes table, as in the methods table
+        for col, key in ((4, 'SPL'), (6, 'nDTW')):
+            assert sorted(float(v) for _, _, v in visible(col)) == pytest.approx(sorted(100 * r[key] for rs in recs.values() for r in rs))
         assert [m for m, _, _ in start] == ['forward'] * len(recs['forward']) + ['gt'] * len(recs['gt'])   # methods by file name
         # sort by NE: ascending, then descending on a second click; the order is the records' NE order
-        head('NE').click()
+        head('NE m').click()
         ne = [float(v) for _, _, v in visible(5)]
         want = sorted(r['NE'] for rs in recs.values() for r in rs)
         assert ne == pytest.approx(want) and ne != [float(v) for _, _, v in start]
-        assert head('NE').get_attribute('aria-sort') == 'ascending'
-        head('NE').click()
+        assert head('NE m').get_attribute('aria-sort') == 'ascending'
+        head('NE m').click()
         assert [float(v) for _, _, v in visible(5)] == pytest.approx(want[::-1])
         # steps sort as numbers (9 before 10), not as text
         head('steps').click()

@@ -212,9 +212,9 @@ _TEMPLATE = """<!DOCTYPE html>
 <span><span id="shown">{{ rows|length }}</span> of {{ rows|length }} shown</span>
 </div>
 <table class="sortable" id="episodes">
-<thead><tr><th class="l">method</th><th class="l">episode</th><th class="l">scene</th><th>SR</th><th>SPL</th><th>NE</th><th>nDTW</th><th>collisions</th><th>steps</th><th class="l">video</th></tr></thead>
+<thead><tr><th class="l">method</th><th class="l">episode</th><th class="l">scene</th><th>SR</th><th>SPL %</th><th>NE m</th><th>nDTW %</th><th>collisions</th><th>steps</th><th class="l">video</th></tr></thead>
 <tbody>
-{% for r in rows %}<tr data-method="{{ r.method }}" data-outcome="{{ outcome(r) }}" data-search="{{ (r.episode_id ~ ' ' ~ r.scene)|lower }}"><td class="l">{{ r.method }}</td><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r.SR if r.scored else None) }}{{ num(r.SPL, 2) }}{{ num(r.NE, 2) }}{{ num(r.nDTW, 2) }}{{ num(r.collisions, 0) }}{{ num(r.steps, 0) }}<td class="l">{{ vid(r.video, r.method, r.episode_id) }}</td></tr>
+{% for r in rows %}<tr data-method="{{ r.method }}" data-outcome="{{ outcome(r) }}" data-search="{{ (r.episode_id ~ ' ' ~ r.scene)|lower }}"><td class="l">{{ r.method }}</td><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r.SR if r.scored else None) }}{{ num(pct(r.SPL), 1) }}{{ num(r.NE, 2) }}{{ num(pct(r.nDTW), 1) }}{{ num(r.collisions, 0) }}{{ num(r.steps, 0) }}<td class="l">{{ vid(r.video, r.method, r.episode_id) }}</td></tr>
 {% endfor %}</tbody>
 </table>
 <div id="player" hidden><button type="button">close</button><span></span><video controls muted playsinline></video></div>
@@ -242,9 +242,10 @@ def render_report(summary: Sequence[dict], rows: Sequence[dict], pairs: Sequence
         if not href: return Markup('–' if method is None else '')
         return Markup(f'<a class="vid" href="{esc(href)}" data-title="{esc(f"{method} · episode {eid}")}">▶ {esc(method)}</a>')
     def outcome(r): return ('success' if r['SR'] else 'failure') if r['scored'] else 'unscored'
+    def pct(v): return None if v is None or (isinstance(v, float) and math.isnan(v)) else 100 * v   # percent, as the methods table
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
     return env.from_string(_TEMPLATE).render(title=title, run=run, summary=summary, rows=rows, pairs=pairs, css=Markup(_CSS),
-                                             js=Markup(_JS), num=num, sr=sr, vid=vid, outcome=outcome, fmt=_fmt)
+                                             js=Markup(_JS), num=num, sr=sr, vid=vid, outcome=outcome, fmt=_fmt, pct=pct)
 
 # %% ../../nbs/49_run_report.ipynb #75bae7ce
 def write_report(run_dir, out=None, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,

@@ -20,9 +20,9 @@ from ..modules.interface import parse_state, NORMAL, RECOVERING
 
 # %% auto #0
 __all__ = ['VIDEO_CHOICES', 'ACTION_WORDS', 'NORMAL_RGB', 'RECOVERING_RGB', 'PANEL', 'TITLE_H', 'INFO_H', 'FRAME_SIZE',
-           'VIDEO_LAYOUT', 'check_record', 'frame_interface', 'replay', 'TopDownMap', 'video_title', 'compose_frame',
-           'imageio_module', 'write_video', 'video_info', 'episode_video', 'select_records', 'video_name',
-           'write_videos', 'videos_dir', 'records_split', 'profile_videos']
+           'PLACEHOLDER', 'VIDEO_LAYOUT', 'check_record', 'frame_interface', 'replay', 'TopDownMap', 'font_covers',
+           'video_title', 'compose_frame', 'imageio_module', 'write_video', 'video_info', 'episode_video',
+           'select_records', 'video_name', 'write_videos', 'videos_dir', 'records_split', 'profile_videos']
 
 # %% ../../nbs/48_video.ipynb #b2e5268e
 VIDEO_CHOICES = ('none', 'failures', 'all')
@@ -155,6 +155,14 @@ def _font(size: int):
     from PIL import ImageFont
     return ImageFont.load_default(size=size)
 
+PLACEHOLDER = '-'        # no action (the last frame) or no sub-instruction: ASCII, which the frame's font draws
+
+def font_covers(text: str, size: int = 12) -> bool:
+    "Whether the frames' font has a glyph for every character of `text` (a missing one would be drawn as a box)."
+    f = _font(size)
+    missing = bytes(f.getmask('\U0010fffd'))
+    return all(ch.isspace() or bytes(f.getmask(ch)) != missing for ch in text)
+
 def video_title(method: str, record: dict) -> str:
     "`method · episode ID · success|failure|unscored · NE x.xx m` of a record."
     sr, ne = record.get('SR'), record.get('NE')
@@ -197,7 +205,7 @@ def compose_frame(ego, topdown: np.ndarray, title: str, info: dict, *, n_steps: 
     img.paste(Image.fromarray(_fit(ego, PANEL)), (0, TITLE_H))
     img.paste(Image.fromarray(_fit(topdown, PANEL)), (PANEL[0], TITLE_H))
     y, f = TITLE_H + PANEL[1] + 6, _font(12)
-    head = f"step {info['step']}" + (f"/{n_steps}" if n_steps is not None else '') + f"   action: {info['action'] or '–'}"
+    head = f"step {info['step']}" + (f"/{n_steps}" if n_steps is not None else '') + f"   action: {info['action'] or PLACEHOLDER}"
     if info.get('chunk'): head += f"   chunk: {' '.join(info['chunk'])}"
     d.text((8, y), head, fill=(220, 220, 220), font=f)
     if info.get('replanned'):
@@ -214,7 +222,7 @@ def compose_frame(ego, topdown: np.ndarray, title: str, info: dict, *, n_steps: 
         d.rectangle([6, y - 2, 16 + tw, y + 15], fill=col); d.text((11, y), state, fill=(255, 255, 255), font=f)
         x0 = 24 + tw
     else: x0 = 8
-    for i, line in enumerate(_wrap(d, info.get('sub_instruction') or '–', f, W - x0 - 8, 3)):
+    for i, line in enumerate(_wrap(d, info.get('sub_instruction') or PLACEHOLDER, f, W - x0 - 8, 3)):
         d.text((x0, y + 17 * i), line, fill=(255, 255, 255), font=f)
     return np.asarray(img)
 
