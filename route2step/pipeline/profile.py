@@ -223,10 +223,7 @@ def profile_schema():
                 raise ValueError(f"is {value} in this code (core.{name}); a profile may state it but not change it")
             return v
         return pd.field_validator(name.lower())(check)
-    def sliding(cls, v):
-        if v is None or isinstance(v, bool): return v
-        if isinstance(v, dict) and set(v) <= {'r2r', 'rxr'} and all(isinstance(x, bool) for x in v.values()): return v
-        raise ValueError(f"must be true or false, or a mapping of r2r / rxr to them, got {v!r}")
+    sliding = bool_or_per_dataset                      # allow_sliding: the same rule
     def datasets_start_with_r2r(cls, v):
         if v[0] != 'r2r' or len(set(v)) != len(v):
             raise ValueError(f"must be distinct names starting with r2r (the dataset the models train on), got {v!r}")
