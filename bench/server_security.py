@@ -207,36 +207,24 @@ def slow_clients(tmp, n=50):
 
 def schema_fuzz(tmp, max_examples=1100):
     "Schemathesis, every check, against the live server with its token (the same settings as tests/test_deploy_fuzz.py)."
-    import collections
     import schemathesis
-    from schemathesis.engine import events, from_schema
     from route2step.deployment.deploy import check_trial_log, new_token, trial_log_paths
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'tests'))
-    from test_deploy_fuzz import EXPECTED
+    from test_deploy_fuzz import EXPECTED, run_schema
     srv = Server(tmp / 'fuzz', new_token(), tmp, 'fuzz', sessions=100_000)
     config = {'seed': 20, 'workers': 1, 'warnings': False, 'headers': srv.headers,
               'generation': {'max-examples': max_examples, 'mode': 'all'},
               'phases': {'stateful': {'max-steps': 10, 'generation': {'max-examples': 100}}},
               **EXPECTED}
     schema = schemathesis.openapi.from_url(srv.url + '/openapi.json', config=schemathesis.Config.from_dict(config))
-    statuses, failures, n = collections.Counter(), collections.Counter(), 0
     t0 = time.perf_counter()
-    for ev in from_schema(schema).execute():
-        if isinstance(ev, events.ScenarioFinished):
-            got = {cid: (i.response.status_code if i.response is not None else None) for cid, i in ev.recorder.interactions.items()}
-            n += len(got); statuses.update(got.values())
-            for cid, checks in ev.recorder.checks.items():
-                for c in checks:
-                    if c.status.name == 'FAILURE':
-                        f = c.failure_info.failure if c.failure_info else None
-                        failures[f"{c.name} {ev.recorder.label} {got.get(cid)}: {str(getattr(f, 'message', ''))[:200]}"] += 1
-        elif isinstance(ev, (events.FatalError, events.NonFatalError)): failures[f'error: {ev}'] += 1
+    n, statuses, failures, _, _ = run_schema(schema)
     seconds = time.perf_counter() - t0
     srv.stop()
     bad_logs = [p.name for p in trial_log_paths(tmp / 'fuzz') if check_trial_log(p)]
     return {'cases': n, 'seconds': round(seconds, 1), 'statuses': {str(k): v for k, v in sorted(statuses.items(), key=lambda x: str(x[0]))},
             'server_errors': sum(v for k, v in statuses.items() if k is None or k >= 500), 'failures': sum(failures.values()),
-            'failure_examples': list(failures)[:5], 'incomplete_trial_logs_after_sigterm': len(bad_logs)}
+            'failure_examples': [str(k) for k in list(failures)[:5]], 'incomplete_trial_logs_after_sigterm': len(bad_logs)}
 
 
 def main():

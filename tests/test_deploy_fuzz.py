@@ -36,6 +36,25 @@ class Walker:
         return MOVE_FORWARD if self.n <= 3 else STOP
 
 
+def run_schema(schema):
+    """Every schemathesis scenario of `schema`: (requests, statuses seen, failed checks, requests by phase, operations sent
+    requests outside stateful testing). bench/server_security.py runs the live server through it too."""
+    statuses, failures, phases, n, labels = collections.Counter(), collections.Counter(), collections.Counter(), 0, set()
+    for ev in from_schema(schema).execute():
+        if isinstance(ev, events.ScenarioFinished):
+            got = {cid: (i.response.status_code if i.response is not None else None) for cid, i in ev.recorder.interactions.items()}
+            n += len(got); statuses.update(got.values()); phases[ev.phase.name] += len(got)
+            if got and ev.phase.name != 'STATEFUL_TESTING': labels.add(ev.recorder.label)
+            for cid, checks in ev.recorder.checks.items():
+                for c in checks:
+                    if c.status.name == 'FAILURE':
+                        f = c.failure_info.failure if c.failure_info else None
+                        failures[(c.name, ev.recorder.label, got.get(cid), str(getattr(f, 'message', ''))[:300])] += 1
+        elif isinstance(ev, (events.FatalError, events.NonFatalError)):
+            failures[('error', str(ev))] += 1
+    return n, statuses, failures, phases, labels
+
+
 def fuzz(tmp_path, *, send_token: bool, max_examples: int):
     "One schemathesis run; (registry, requests made, statuses seen, failed checks, sessions served after their TTL, clock)."
     now = [1000.0]
@@ -63,19 +82,7 @@ def fuzz(tmp_path, *, send_token: bool, max_examples: int):
         if sid in idle and idle[sid] > TTL and status and status[0] < 300: served_late.append((sid, status[0]))
     schema = schemathesis.openapi.from_asgi('/openapi.json', clocked, config=schemathesis.Config.from_dict(config))
 
-    statuses, failures, phases, n, labels = collections.Counter(), collections.Counter(), collections.Counter(), 0, set()
-    for ev in from_schema(schema).execute():
-        if isinstance(ev, events.ScenarioFinished):
-            got = {cid: (i.response.status_code if i.response is not None else None) for cid, i in ev.recorder.interactions.items()}
-            n += len(got); statuses.update(got.values()); phases[ev.phase.name] += len(got)
-            if got and ev.phase.name != 'STATEFUL_TESTING': labels.add(ev.recorder.label)
-            for cid, checks in ev.recorder.checks.items():
-                for c in checks:
-                    if c.status.name == 'FAILURE':
-                        f = c.failure_info.failure if c.failure_info else None
-                        failures[(c.name, ev.recorder.label, got.get(cid), str(getattr(f, 'message', ''))[:300])] += 1
-        elif isinstance(ev, (events.FatalError, events.NonFatalError)):
-            failures[('error', str(ev))] += 1
+    n, statuses, failures, phases, labels = run_schema(schema)
     print('requests by phase', dict(phases))
     operations = {f'{m.upper()} {p}' for p, item in app.openapi()['paths'].items() for m in item}
     return reg, n, statuses, failures, served_late, now, phases, labels, operations
