@@ -126,15 +126,19 @@ def cmd_transfer(args) -> int:
     return 0
 
 def cmd_video(args) -> int:
-    stages.run_video(*repo_and_profile(args), under(Path.cwd(), args.records), episodes=args.episode, which=args.which,
+    from route2step.provenance import find_repo_root
+    root, records = find_repo_root() or Path.cwd(), under(Path.cwd(), args.records)
+    stages.run_video(root, stages.records_run_profile(root, records, args.profile), records, episodes=args.episode, which=args.which,
                  split=args.split, out=under(Path.cwd(), args.out) if args.out else None, force=args.force)
     return 0
 
 def cmd_report(args) -> int:
     if args.run_dir:
-        stages.run_report(run_dir=under(Path.cwd(), args.run_dir), out=under(Path.cwd(), args.out) if args.out else None,
-                      methods=args.methods, pair=args.pair)
-    elif args.profile: stages.run_report(*repo_and_profile(args), progress=not args.quiet)
+        from route2step.provenance import find_repo_root
+        stages.run_report(find_repo_root() or Path.cwd(), run_dir=under(Path.cwd(), args.run_dir), out=under(Path.cwd(), args.out) if args.out else None,
+                          methods=args.methods, pair=args.pair, bundle=under(Path.cwd(), args.bundle) if args.bundle else None)
+    elif args.profile: stages.run_report(*repo_and_profile(args), bundle=under(Path.cwd(), args.bundle) if args.bundle else None,
+                                         progress=not args.quiet)
     else: stages.run_report()                                     # says what it needs
     return 0
 
@@ -335,13 +339,16 @@ def build_parser() -> argparse.ArgumentParser:
     vd = sub.add_parser('video', help='replay evaluated episodes into MP4 videos (egocentric view, top-down map, the interface at each step)',
                         description="Replay episodes of a records file (route2step evaluate's eval/<method>.jsonl) in the profile's simulator "
                                     "and write one MP4 per episode: the egocentric frame, the top-down map with the reference path and the path "
-                                    "so far, and the active sub-instruction, Normal/Recovering, the action chunk and whether MIA re-planned. The "
-                                    "title names the method, episode, outcome and NE. Videos go to <run_dir>/videos/<method>/<episode>.mp4. "
+                                    "so far, the active sub-instruction, Normal/Recovering, the action chunk and whether MIA re-planned, and the "
+                                    "whole instruction. The title names the method, episode, outcome and NE. The profile is the one the "
+                                    "records' run folder names (its profile.json). Videos go to <run_dir>/videos/<method>/<episode>.mp4. "
                                     "Example: route2step video runs/embedded/eval/level_separated.jsonl --episode 57")
     vd.add_argument('records', metavar='RECORDS.jsonl', help="a records file written by route2step evaluate")
     vd.add_argument('--episode', nargs='+', metavar='ID', help='episode id(s) to replay')
     vd.add_argument('--which', choices=['failures', 'all'], help='instead of --episode: every failed episode, or all of them')
-    vd.add_argument('--profile', default='embedded', help='the profile whose world and simulator the records were made in (default: embedded)')
+    vd.add_argument('--profile', help="the profile whose world and simulator the records were made in (default: the one their run "
+                                      "folder names in its profile.json, else the profile of configs/ whose run_dir holds them; "
+                                      "a --profile that disagrees is used, with a warning)")
     vd.add_argument('--split', help="the split the records were evaluated on (default: the profile's evaluation split, or the "
                                     "folder name for eval/<split>/<method>.jsonl)")
     vd.add_argument('--out', help='folder of the videos (default <run_dir>/videos/<method>/)')
@@ -360,6 +367,8 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument('--methods', nargs='+', help='only these methods, in this order (default: every records file)')
     rp.add_argument('--pair', nargs=2, metavar=('A', 'B'), help='the paired comparison shown first (default: the first two methods)')
     rp.add_argument('--out', help='the page to write (default RUN_DIR/report/index.html)')
+    rp.add_argument('--bundle', metavar='DEST', help="also write the page with copies of the videos it links into the folder DEST "
+                    "(or one zip file, when DEST ends in .zip), its links relative inside it: open it anywhere, or send it")
     rp.add_argument('--quiet', action='store_true')
     rp.set_defaults(func=cmd_report)
 
@@ -459,7 +468,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, KeyError, ImportError) as e:
+    except (ValueError, FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, KeyError, ImportError) as e:
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 

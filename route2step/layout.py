@@ -14,8 +14,9 @@ from typing import Any, Mapping
 from .provenance import find_repo_root
 
 # %% auto #0
-__all__ = ['under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'profile_path', 'profile_settings',
-           'expand_env', 'config_dir', 'available_profiles', 'read_profile']
+__all__ = ['RUN_PROFILE_NOTE', 'under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'profile_path',
+           'profile_settings', 'expand_env', 'config_dir', 'available_profiles', 'read_profile', 'RunProfile',
+           'note_run_profile', 'records_profile']
 
 # %% ../nbs/09_layout.ipynb #cd457f83
 def under(root, p) -> Path:
@@ -172,3 +173,59 @@ def read_profile(name_or_path: str | os.PathLike, root: str | os.PathLike | None
     cfg = expand_env(cfg)
     cfg['_path'] = str(p)
     return cfg
+
+# %% ../nbs/09_layout.ipynb #1e5ed621
+RUN_PROFILE_NOTE = 'profile.json'
+
+@dataclass(frozen=True)
+class RunProfile:
+    "The profile a run folder was made with: its name, its file, the run folder, and how that was found (`source`)."
+    name: str
+    path: Path | None
+    run: Path
+    source: str
+
+def _sha256(p: Path) -> str:
+    import hashlib
+    return hashlib.sha256(p.read_bytes()).hexdigest()
+
+def note_run_profile(root, cfg: dict) -> Path:
+    "Write `<run_dir>/profile.json` naming the profile `cfg` of this run (see above); its path."
+    import json
+    from route2step.core import atomic_write
+    L = run_layout(root, cfg)
+    src = Path(cfg['_path']) if cfg.get('_path') else None
+    note = {'profile': cfg['profile'], 'path': shown(src.resolve(), Path(root).resolve()) if src else None,
+            'sha256': _sha256(src) if src and src.is_file() else None}
+    out = L.run / RUN_PROFILE_NOTE
+    try:
+        if json.loads(out.read_text()) == note: return out
+    except (OSError, ValueError): pass
+    L.run.mkdir(parents=True, exist_ok=True)
+    with atomic_write(out) as f: json.dump(note, f, indent=1)
+    return out
+
+def records_profile(root, path) -> RunProfile | None:
+    "The profile of the run folder that holds `path` (a records file, a video): from its note, else from the run folders of `configs/` (see above)."
+    import json
+    root, p = Path(root).resolve(), Path(path).resolve()
+    for d in p.parents:
+        note = d / RUN_PROFILE_NOTE
+        if note.is_file():
+            try: n = json.loads(note.read_text())
+            except ValueError: raise ValueError(f"{note}: not JSON (a run's profile note: {{\"profile\": ..., \"path\": ...}})") from None
+            if not isinstance(n, dict) or not isinstance(n.get('profile'), str):
+                raise ValueError(f"{note}: field 'profile' must name the run's profile")
+            f = under(root, n['path']) if n.get('path') else None
+            return RunProfile(n['profile'], f if f and f.is_file() else None, d, shown(note, root))
+        if d == root or d.parent == d: break
+    found = []
+    try: names = available_profiles(root)
+    except FileNotFoundError: names = []
+    for name in names:
+        try: cfg = read_profile(name, root)
+        except (ValueError, KeyError, OSError): continue          # a profile this machine cannot expand is not this run's
+        if not cfg.get('run_dir'): continue
+        run = under(root, cfg['run_dir']).resolve()
+        if p.is_relative_to(run): found.append(RunProfile(cfg['profile'], Path(cfg['_path']), run, f"run_dir of {shown(Path(cfg['_path']), root)}"))
+    return max(found, key=lambda r: len(r.run.parts)) if found else None

@@ -427,6 +427,9 @@ def test_reproduce_records_its_timings(smoke_run):
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
     assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
+    if f['fresh']:     # the goal names its figure: a fresh clone's run with its install, measured only when the install was this run's
+        assert f['goal_figure'] == 'total_with_install_seconds' and list(b['goals']) == ['total_with_install_seconds']
+        assert ('total_with_install_seconds' in f) == bool(f.get('install_in_this_run')) != ('goal_figure_note' in f)
 
 
 def test_a_second_reproduce_gives_identical_tables(smoke_run):
@@ -500,7 +503,7 @@ def test_vision_pretraining_and_the_gate_tables(smoke_run):
     assert m.method.str.contains('true active sub-instruction').sum() == 1 and m.episodes.nunique() == 1
 
 
-def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run):
+def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run, tmp_path):
     "The report stage: videos of a few episodes of each main-results method, and the run's page linking them."
     from route2step.navigation.run_report import check_page, MAIN_RESULTS_METHODS
     from route2step.navigation.video import video_info
@@ -517,3 +520,17 @@ def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run):
         assert video_info(v)['frames'] == len(recs[v.stem]['positions'])
         assert f'href="../videos/{m}/{v.name}"' in text
     assert 'unified → level_separated' in text
+    # the page shows what each episode asked: the evaluation split's instructions, in the rows and the player's links
+    from markupsafe import escape
+    from route2step.data import load_split
+    sp = load_split(run / 'world/datasets/R2R_embedded/val_unseen/val_unseen.json.gz')
+    ids = {r['episode_id'] for r in read_records(run / 'eval' / 'unified.jsonl')}
+    for e in sp.episodes:
+        if e.episode_id in ids: assert f'title="{escape(e.instruction_text)}">{escape(e.instruction_text)}</td>' in text, e.episode_id
+    # the run folder names its profile, so `route2step video` on its records needs no --profile (it was: embedded)
+    assert json.loads((run / 'profile.json').read_text())['profile'] == 'smoke'
+    eid = sorted(ids)[0]
+    r = subprocess.run([EXE, 'video', 'runs/smoke/eval/unified.jsonl', '--episode', eid, '--out', str(tmp_path)], cwd=REPO,
+                       capture_output=True, text=True, env=ENV)
+    assert r.returncode == 0, r.stderr
+    assert 'video: profile smoke (from runs/smoke/profile.json)' in r.stderr and (tmp_path / f'{eid}.mp4').is_file()

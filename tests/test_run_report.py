@@ -3,8 +3,11 @@ records, the videos decoded frame by frame, the page parsed with every link reso
 headless Chromium (Debian's `chromium` + `chromium-driver`, driven by selenium) where sorting, filtering, the paired
 comparison and the video player are used as a reader would. The browser test skips, saying why, where no browser is
 installed; `.ci/run` installs one."""
+from markupsafe import escape
 import json
 import os
+import re
+import zipfile
 import shutil
 import subprocess
 import sys
@@ -20,7 +23,9 @@ from route2step.world.embedded import EmbeddedEnv
 from route2step.navigation.evaluate import evaluate, ForwardAgent, GTReplayAgent
 from route2step.results import read_records
 from route2step.navigation.run_report import check_page
-from route2step.navigation.video import video_info, FRAME_SIZE
+from route2step.navigation.video import video_info, frame_size
+from route2step.layout import note_run_profile
+from route2step.pipeline.profile import load_profile
 from route2step.world.worlds import build_world
 
 EXE = str(Path(sys.executable).with_name('route2step'))
@@ -45,17 +50,46 @@ def smoke_run(tmp_path_factory):
     return d, prof
 
 
+def instructions(d):
+    return {e.episode_id: e.instruction_text for e in load_split(d / 'world/datasets/R2R_embedded/val_unseen/val_unseen.json.gz').episodes}
+
+
 def test_video_of_one_episode(smoke_run):
     d, prof = smoke_run
     rec = read_records(d / 'run/eval/forward.jsonl')[1]
+    assert rec['instruction'] == instructions(d)[rec['episode_id']]          # a record says what the agent was asked
     r = run('video', str(d / 'run/eval/forward.jsonl'), '--episode', rec['episode_id'], '--profile', str(prof), '--split', 'val_unseen')
     assert r.returncode == 0, r.stderr
+    assert 'warning' not in r.stderr                                       # the profile's run folder holds the records
     v = d / 'run/videos/forward' / f"{rec['episode_id']}.mp4"
     assert v.is_file() and str(v.relative_to(d)) in r.stdout.replace(str(d) + '/', '')
     info = video_info(v)
-    assert (info['frames'], info['width'], info['height']) == (len(rec['positions']), *FRAME_SIZE)   # one frame per step (+ the start)
+    # one frame per step (+ the start), each with the band that holds the whole instruction
+    assert (info['frames'], info['width'], info['height']) == (len(rec['positions']), *frame_size(rec['instruction']))
+    assert json.loads(v.with_suffix('.json').read_text())['instruction'] == rec['instruction']
     side = v.with_suffix('.json')                       # the episode's JSON beside it, readable as the video is (not 0600)
     assert side.is_file() and side.stat().st_mode & 0o777 == v.stat().st_mode & 0o777
+
+
+def test_video_reads_the_profile_from_the_run_folder(smoke_run, tmp_path):
+    "Without --profile the records' run folder names it (profile.json, written by the stages); a --profile that disagrees is said."
+    d, prof = smoke_run
+    rec = read_records(d / 'run/eval/gt.jsonl')[0]
+    args = ('video', str(d / 'run/eval/gt.jsonl'), '--episode', rec['episode_id'], '--split', 'val_unseen')
+    r = run(*args)                                   # no note yet, and no profile of configs/ has this run folder
+    assert r.returncode == 2 and 'gt.jsonl: cannot tell which profile made these records' in r.stderr and '--profile' in r.stderr
+    assert not (d / 'run/videos/gt').exists()
+    note = note_run_profile(Path.cwd(), load_profile(prof))
+    assert json.loads(note.read_text())['profile'] == 't'
+    r = run(*args)
+    assert r.returncode == 0, r.stderr
+    assert f"video: profile t (from {note})" in r.stderr and (d / f"run/videos/gt/{rec['episode_id']}.mp4").is_file()
+    other = tmp_path / 'other.yaml'                  # a profile whose run folder is elsewhere: used, and the disagreement said
+    other.write_text(prof.read_text().replace(f"run_dir: {d / 'run'}", f"run_dir: {tmp_path / 'elsewhere'}"))
+    r = run(*args, '--profile', str(other))
+    assert r.returncode == 0, r.stderr
+    assert (f"warning: {d / 'run/eval/gt.jsonl'} is not in the run folder of profile t ({tmp_path / 'elsewhere'}); "
+            f"they are in the run folder of profile t ({note})") in r.stderr
 
 
 def test_video_bad_input_names_it_and_writes_nothing(smoke_run):
@@ -77,7 +111,7 @@ def report(smoke_run):
     for m in ('gt', 'forward'):
         r = run('video', str(d / f'run/eval/{m}.jsonl'), '--which', 'all', '--profile', str(prof), '--split', 'val_unseen')
         assert r.returncode == 0, r.stderr
-    r = run('report', str(d / 'run'), '--pair', 'gt', 'forward')
+    r = run('report', str(d / 'run'), '--pair', 'gt', 'forward', '--bundle', str(d / 'bundle.zip'))
     assert r.returncode == 0, r.stderr
     return d / 'run/report/index.html'
 
@@ -90,6 +124,33 @@ def test_report_parses_and_every_link_resolves(smoke_run, report):
     assert text.count('<tr data-method=') == n
     assert text.count('class="vid" href="../videos/') >= n                  # every episode of both methods has its video
     assert 'http://' not in text and 'https://' not in text                 # self-contained
+    for eid, ins in instructions(d).items():                                # each episode's whole instruction, in its rows
+        cell = f'<td class="l instr" title="{escape(ins)}">{escape(ins)}</td>'
+        assert text.count(cell) == 2, (eid, ins)
+
+
+def test_a_bundle_opens_anywhere_with_every_link_resolving(smoke_run, report, tmp_path):
+    "`report --bundle X.zip`: the page and the videos it links, relative inside; unpacked elsewhere it resolves and plays."
+    d, _ = smoke_run
+    with zipfile.ZipFile(d / 'bundle.zip') as z:
+        names = z.namelist(); z.extractall(tmp_path / 'far/away')
+    page = tmp_path / 'far/away/bundle/index.html'
+    text = page.read_text()
+    links = re.findall(r'class="vid" href="([^"]+)"', text)
+    assert links and all(l.startswith('videos/') for l in links) and check_page(page) == []
+    assert sorted(n for n in names if n.endswith('.mp4')) == sorted({'bundle/' + l for l in links})
+    assert all(video_info(page.parent / l)['frames'] > 0 for l in set(links))
+    r = run('report', str(d / 'run'), '--bundle', str(d / 'run/eval'))        # a folder that is not a bundle is refused
+    assert r.returncode == 2 and 'exists and is not a report bundle' in r.stderr
+    b = _browser()
+    try:
+        b.get(page.as_uri())
+        b.execute_script("document.querySelector('#episodes a.vid').click()")
+        from selenium.webdriver.support.ui import WebDriverWait
+        WebDriverWait(b, 20).until(lambda x: x.execute_script("return document.querySelector('#player video').readyState") >= 1)
+        assert b.execute_script("return document.querySelector('#player video').videoWidth") == 512
+    finally:
+        b.quit()
 
 
 def _browser():
@@ -110,6 +171,35 @@ def _browser():
         o.add_argument(a)
     o.set_capability('goog:loggingPrefs', {'browser': 'ALL'})
     return webdriver.Chrome(options=o, service=Service(drv))
+
+
+def _overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _luminance(rgb) -> float:
+    c = [v / 255 for v in rgb[:3]]
+    c = [v / 12.92 if v <= 0.04045 else ((v + 0.055) / 1.055) ** 2.4 for v in c]
+    return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]
+
+
+def _contrast(fg, bg) -> float:
+    a, b = sorted((_luminance(fg), _luminance(bg)), reverse=True)
+    return (a + 0.05) / (b + 0.05)
+
+
+_GEOMETRY = """
+function r(e){var q=e.getBoundingClientRect();return [q.left,q.top,q.right,q.bottom];}
+function rgb(s){return s.match(/[0-9.]+/g).map(Number);}
+function bg(e){for(;e;e=e.parentElement){var c=rgb(getComputedStyle(e).backgroundColor);if(c.length<4||c[3]>0)return c;}return [255,255,255];}
+var pl=document.getElementById('player'),t=document.getElementById('player-title');
+return {player:r(pl), video:r(pl.querySelector('video')), controls:r(document.getElementById('player-controls')),
+        shown:r(document.getElementById('shown')), filters:r(document.querySelector('#episodes-h + .controls')),
+        rows:Array.from(document.querySelectorAll('#episodes tbody tr')).filter(x=>!x.hidden&&x.id!=='player-row').map(r),
+        title:t.textContent, color:rgb(getComputedStyle(t).color), background:bg(t),
+        native_controls:pl.querySelector('video').controls, instruction:document.getElementById('player-instruction').textContent,
+        frame:document.getElementById('player-frame').textContent};
+"""
 
 
 def test_report_in_a_headless_browser(smoke_run, report):
@@ -159,11 +249,51 @@ def test_report_in_a_headless_browser(smoke_run, report):
         assert changes and set(changes) == {'success→failure'}
         # a video link plays its video in the page's player, at the video's size
         b.find_element(By.ID, 'f-text').clear(); b.execute_script("document.getElementById('f-text').dispatchEvent(new Event('input'))")
-        b.find_element(By.CSS_SELECTOR, '#episodes a.vid').click()
+        first = b.find_element(By.CSS_SELECTOR, '#episodes a.vid')
+        rec = {r['episode_id']: r for r in recs[first.get_attribute('data-title').split(' · ')[0]]}[first.get_attribute('data-title').split()[-1]]
+        first.click()
         assert b.find_element(By.ID, 'player').is_displayed()
         WebDriverWait(b, 20).until(lambda x: x.execute_script("return document.querySelector('#player video').readyState") >= 1)
-        assert b.execute_script("var v = document.querySelector('#player video'); return [v.videoWidth, v.videoHeight]") == list(FRAME_SIZE)
+        assert b.execute_script("var v = document.querySelector('#player video'); return [v.videoWidth, v.videoHeight]") == list(frame_size(rec['instruction']))
+        # the player is a row of its own: it covers no other row, the filters or the count; its title is readable (WCAG AA,
+        # 4.5:1); its controls are below the video, not over the frame's text; it shows the whole instruction
+        g = b.execute_script(_GEOMETRY)
+        assert g['rows'] and not any(_overlap(g['player'], r) for r in g['rows'])
+        assert not _overlap(g['player'], g['shown']) and not _overlap(g['player'], g['filters'])
+        assert g['title'] == first.get_attribute('data-title') and _contrast(g['color'], g['background']) >= 4.5, (g['color'], g['background'])
+        assert not g['native_controls'] and not _overlap(g['controls'], g['video']) and g['controls'][1] >= g['video'][3]
+        assert g['instruction'] == 'Instruction: ' + rec['instruction']
+        # the step buttons move one frame; the slider goes to a step; sorting closes the player
+        b.execute_script("document.querySelector('#player video').pause()")
+        b.execute_script("var s = document.getElementById('player-seek'); s.value = 2; s.dispatchEvent(new Event('input'))")
+        WebDriverWait(b, 20).until(lambda x: x.execute_script(_GEOMETRY)['frame'] == f"step 2 / {len(rec['positions']) - 1}")
+        b.find_element(By.ID, 'player-fwd').click()
+        WebDriverWait(b, 20).until(lambda x: x.execute_script(_GEOMETRY)['frame'] == f"step 3 / {len(rec['positions']) - 1}")
+        b.find_element(By.ID, 'player-back').click(); b.find_element(By.ID, 'player-back').click()
+        WebDriverWait(b, 20).until(lambda x: x.execute_script(_GEOMETRY)['frame'] == f"step 1 / {len(rec['positions']) - 1}")
+        head('steps').click()
+        assert not b.find_element(By.ID, 'player').is_displayed() and not b.find_elements(By.ID, 'player-row')
         errors = [e for e in b.get_log('browser') if e['level'] == 'SEVERE']
         assert not errors, errors
     finally:
         b.quit()
+
+
+def test_the_figure_tools_shoot_the_open_player_and_one_frame(smoke_run, report, tmp_path):
+    "tools/screenshot_report.py with the player open at a step, and tools/video_frame.py: what results/figures/ holds."
+    from PIL import Image
+    d, _ = smoke_run
+    tools = Path(__file__).resolve().parent.parent / 'tools'
+    rec = read_records(d / 'run/eval/forward.jsonl')[0]
+    shot = tmp_path / 'shot.png'
+    r = subprocess.run([sys.executable, str(tools / 'screenshot_report.py'), str(report), str(shot), '--play', f"forward:{rec['episode_id']}",
+                        '--step', '2', '--width', '1100', '--height', '900'], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert Image.open(shot).size == (1100, 900)
+    notes = json.loads(shot.with_name('shot.provenance.json').read_text())['notes']
+    assert notes.endswith(f"the player open on forward · episode {rec['episode_id']}, step 2")
+    frame = tmp_path / 'frame.png'
+    r = subprocess.run([sys.executable, str(tools / 'video_frame.py'), str(d / f"run/videos/forward/{rec['episode_id']}.mp4"), str(frame),
+                        '--step', '1'], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert Image.open(frame).size == frame_size(rec['instruction']) and f"frame 1 of {len(rec['positions'])}" in r.stdout

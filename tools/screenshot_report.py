@@ -1,45 +1,95 @@
 #!/usr/bin/env python
-"""A PNG screenshot of a run report page, taken by headless Chromium (Debian's `chromium`).
+"""A PNG screenshot of a run report page, taken in headless Chromium (Debian's `chromium` and `chromium-driver`, driven by selenium).
 
-    python tools/screenshot_report.py runs/smoke/report/index.html results/figures/run_report.png --profile smoke
+    python tools/screenshot_report.py runs/embedded/report/index.html results/figures/run_report.png --profile embedded \\
+        --play level_separated:57 --step 12
 
-Its provenance goes beside it. Written to a temporary file and renamed, so a failed run leaves nothing behind. Exit 2 with a message when no Chromium is
-installed (apt-get install chromium).
+With --play METHOD:EPISODE (or --play first: the first video link of the episodes table) the episode's video is opened
+in the page's player and held at step --step, and the shot is of the player with the rows around it; without it, the
+top of the page. Its provenance goes beside it. Written to a temporary file and renamed, so a failed run leaves nothing
+behind. Exit 2 with a message when no browser is installed (apt-get install chromium chromium-driver).
 """
 import argparse
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
+
+
+def browser(width: int, height: int):
+    "A headless Chromium of the given window size, or SystemExit(2) naming what to install."
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        raise SystemExit("selenium is not installed: pip install -e '.[dev]' in the route2step repository") from None
+    exe = next((shutil.which(n) for n in ('chromium', 'chromium-browser', 'google-chrome') if shutil.which(n)), None)
+    drv = shutil.which('chromedriver')
+    if not exe or not drv: raise SystemExit("no headless browser: apt-get install chromium chromium-driver")
+    o = webdriver.ChromeOptions()
+    o.binary_location = exe
+    for arg in ('--headless=new', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--hide-scrollbars',
+                '--force-device-scale-factor=1', f'--window-size={width},{height}', '--autoplay-policy=no-user-gesture-required'):
+        o.add_argument(arg)
+    b = webdriver.Chrome(options=o, service=Service(drv))
+    b.execute_cdp_cmd('Emulation.setDeviceMetricsOverride', {'width': width, 'height': height, 'deviceScaleFactor': 1, 'mobile': False})
+    return b                                         # the page's viewport is width x height, so is the shot
+
+
+def open_player(b, play: str, step: int) -> str:
+    "Click the video link `play` names (METHOD:EPISODE, or 'first') and hold the player at `step`; the link's title."
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import WebDriverWait
+    if play == 'first': sel = '#episodes a.vid'
+    else:
+        method, sep, episode = play.partition(':')
+        if not sep: raise SystemExit(f"--play must be METHOD:EPISODE or first, got {play!r}")
+        sel = f'#episodes tr[data-method="{method}"] a.vid[data-title="{method} · episode {episode}"]'
+    links = b.find_elements(By.CSS_SELECTOR, sel)
+    if not links: raise SystemExit(f"--play {play}: the page has no such video link ({sel})")
+    a = links[0]; title = a.get_attribute('data-title')
+    b.execute_script("arguments[0].scrollIntoView({block: 'center'});", a); a.click()
+    WebDriverWait(b, 30).until(lambda x: x.execute_script("return document.querySelector('#player video').readyState") >= 2)
+    b.execute_script("var v = document.querySelector('#player video'); v.pause();")
+    frames = int(b.execute_script("return parseInt(document.getElementById('player-seek').max, 10)")) + 1
+    k = min(step, frames - 1)
+    b.execute_script("var s = document.getElementById('player-seek'); s.value = arguments[0]; s.dispatchEvent(new Event('input'));", k)
+    WebDriverWait(b, 30).until(lambda x: x.execute_script("var v = document.querySelector('#player video'); return !v.seeking && v.readyState >= 2"))
+    b.execute_script("document.getElementById('player-row').scrollIntoView({block: 'end'}); window.scrollBy(0, 16);")
+    time.sleep(0.5)
+    return f"{title}, step {k}"
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('page'); p.add_argument('out')
-    p.add_argument('--width', type=int, default=1280); p.add_argument('--height', type=int, default=1400)
+    p.add_argument('--width', type=int, default=1280); p.add_argument('--height', type=int, default=1000)
+    p.add_argument('--play', metavar='METHOD:EPISODE', help="open this episode's video in the player (or 'first')")
+    p.add_argument('--step', type=int, default=0, help='the step the player is held at (default 0)')
     p.add_argument('--profile', help="the profile whose run the page shows (recorded in the screenshot's provenance)")
     a = p.parse_args(argv)
     page, out = Path(a.page).resolve(), Path(a.out)
     if not page.is_file(): print(f"{page}: no such page (run `route2step report RUN_DIR` first)", file=sys.stderr); return 2
-    exe = next((shutil.which(n) for n in ('chromium', 'chromium-browser', 'google-chrome') if shutil.which(n)), None)
-    if not exe: print("no Chromium found: apt-get install chromium", file=sys.stderr); return 2
     out.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f'.{out.name}.', suffix='.png', dir=out.parent); os.close(fd)
+    shown = 'the top of the page'
     try:
-        r = subprocess.run([exe, '--headless=new', '--no-sandbox', '--disable-gpu', '--hide-scrollbars', '--force-device-scale-factor=1',
-                            f'--window-size={a.width},{a.height}', f'--screenshot={tmp}', page.as_uri()],
-                           capture_output=True, text=True, timeout=120)
-        if r.returncode != 0 or os.path.getsize(tmp) == 0:
-            print(f"chromium failed ({r.returncode}):\n{r.stderr[-2000:]}", file=sys.stderr); return 1
+        b = browser(a.width, a.height)
+        try:
+            b.get(page.as_uri())
+            if a.play: shown = 'the player open on ' + open_player(b, a.play, a.step)
+            if not b.save_screenshot(tmp) or os.path.getsize(tmp) == 0: print("chromium wrote no screenshot", file=sys.stderr); return 1
+        finally:
+            b.quit()
         os.chmod(tmp, 0o644); os.replace(tmp, out)
     finally:
         if os.path.exists(tmp): os.unlink(tmp)
     from route2step.provenance import write_provenance
-    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height},
-                     source='tools/screenshot_report.py', notes='headless Chromium screenshot of the run report page')
-    print(out)
+    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height, 'play': a.play, 'step': a.step},
+                     source='tools/screenshot_report.py', notes=f'headless Chromium screenshot of the run report page: {shown}')
+    print(f"{out}: {shown}")
     return 0
 
 

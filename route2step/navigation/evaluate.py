@@ -33,7 +33,7 @@ def _takes_episode(method) -> bool:
     return any(p.name == 'episode' and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY) or p.kind == p.VAR_KEYWORD for p in ps)
 
 def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS, shortest_path: str = 'dataset') -> dict:
-    """Run `agent` on `episode` in `env`; the per-episode record (trajectory, decisions, metrics).
+    """Run `agent` on `episode` in `env`; the per-episode record (the instruction, trajectory, decisions, metrics).
 
     nDTW / SDTW are VLN-CE's, against `episode.gt_locations` (set by `data.load_split`); nDTW_resampled against the
     reference path is recorded beside them. An episode without a goal (a test split) gets the trajectory and no metric.
@@ -63,7 +63,8 @@ def run_episode(env, agent, episode: Episode, max_steps: int = MAX_EPISODE_STEPS
         m = {'steps': len(P) - 1, 'path_length': path_length(P), 'called_stop': called_stop, 'excluded': True,
              'exclusion_reason': 'no goal (test split): not scored'}
     decisions = [asdict(d) for d in getattr(agent, 'decisions', [])]
-    return {'episode_id': episode.episode_id, 'scene_id': episode.scene_id, 'steps': len(A) - int(called_stop), 'actions': A,
+    return {'episode_id': episode.episode_id, 'scene_id': episode.scene_id, 'instruction': episode.instruction_text,
+            'steps': len(A) - int(called_stop), 'actions': A,
             'positions': P, 'headings': H, 'collisions': collisions, 'decisions': decisions, 'seconds': time.time() - t0, **m}
 
 # %% ../../nbs/41_evaluate.ipynb #4c56bd93

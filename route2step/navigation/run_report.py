@@ -16,9 +16,10 @@ from ..core import atomic_write
 from .video import video_name, imageio_module
 
 # %% auto #0
-__all__ = ['REPORT_METRICS', 'MAIN_RESULTS_METHODS', 'records_folder', 'check_records', 'run_records', 'episode_rows',
-           'method_summary', 'paired_rows', 'render_report', 'write_report', 'check_page', 'report_settings',
-           'profile_report']
+__all__ = ['REPORT_METRICS', 'BUNDLE_MARK', 'MAIN_RESULTS_METHODS', 'records_folder', 'check_records', 'run_records',
+           'episode_rows', 'method_summary', 'paired_rows', 'render_report', 'report_html', 'write_report',
+           'check_page', 'check_bundle_dest', 'write_bundle', 'report_settings', 'profile_report',
+           'profile_instructions']
 
 # %% ../../nbs/49_run_report.ipynb #cd400155
 REPORT_METRICS = ('SR', 'SPL', 'NE', 'nDTW', 'collisions', 'steps')
@@ -63,19 +64,30 @@ def _scored(r: dict) -> bool:
 def _rel(target: Path, page_dir: Path) -> str:
     return Path(os.path.relpath(target, page_dir)).as_posix()
 
-def _video(run_dir: Path, method: str, eid, page_dir: Path) -> str | None:
+def _video(run_dir: Path, method: str, eid, page_dir: Path) -> dict | None:
+    "The episode's video: its link from the page, and its frames and fps from the JSON beside it (when there)."
+    import json
     p = Path(run_dir) / 'videos' / method / video_name(eid)
-    return _rel(p, page_dir) if p.is_file() else None
+    if not p.is_file(): return None
+    try: side = json.loads(p.with_suffix('.json').read_text())
+    except (OSError, ValueError): side = {}
+    side = side if isinstance(side, dict) else {}
+    return {'href': _rel(p, page_dir), 'frames': side.get('frames'), 'fps': side.get('fps')}
+
+def _instruction(r: dict, instructions) -> str:
+    "The record's instruction (records carry it since `evaluate.run_episode` writes it), else the split's."
+    got = r.get('instruction')
+    return got if isinstance(got, str) else (instructions or {}).get(str(r['episode_id']), '')
 
 def _scene(s) -> str:
     return Path(str(s)).stem if s else ''
 
-def episode_rows(runs: dict[str, list[dict]], run_dir, page_dir) -> list[dict]:
-    "One row per method and episode (see above)."
+def episode_rows(runs: dict[str, list[dict]], run_dir, page_dir, instructions: dict | None = None) -> list[dict]:
+    "One row per method and episode (see above); `instructions` (episode id → text) for records that do not carry theirs."
     out = []
     for m, rs in runs.items():
         for r in rs:
-            row = {'method': m, 'episode_id': str(r['episode_id']), 'scene': _scene(r.get('scene_id')),
+            row = {'method': m, 'episode_id': str(r['episode_id']), 'scene': _scene(r.get('scene_id')), 'instruction': _instruction(r, instructions),
                    **{k: (float(r[k]) if _number(r.get(k)) else None) for k in REPORT_METRICS}, 'scored': _scored(r),
                    'video': _video(Path(run_dir), m, r['episode_id'], Path(page_dir))}
             out.append(row)
@@ -96,7 +108,7 @@ def method_summary(runs: dict[str, list[dict]], rows: Sequence[dict]) -> list[di
                     'steps': _mean([r.get('steps') for r in rs]), 'videos': sum(1 for x in rows if x['method'] == m and x['video'])})
     return out
 
-def paired_rows(a: str, b: str, runs: dict[str, list[dict]], run_dir, page_dir) -> dict:
+def paired_rows(a: str, b: str, runs: dict[str, list[dict]], run_dir, page_dir, instructions: dict | None = None) -> dict:
     "Method `a` against method `b` on the episodes both scored (see above)."
     from route2step.metrics import paired_success
     A = {str(r['episode_id']): r for r in runs[a] if _scored(r)}
@@ -109,7 +121,8 @@ def paired_rows(a: str, b: str, runs: dict[str, list[dict]], run_dir, page_dir) 
     for e in common:
         sa, sb = bool(A[e]['SR']), bool(B[e]['SR'])
         na, nb = A[e].get('NE'), B[e].get('NE')
-        rows.append({'episode_id': e, 'scene': _scene(A[e].get('scene_id')), 'A SR': float(sa), 'B SR': float(sb),
+        rows.append({'episode_id': e, 'scene': _scene(A[e].get('scene_id')), 'instruction': _instruction(A[e], instructions),
+                     'A SR': float(sa), 'B SR': float(sb),
                      'change': f"{'success' if sa else 'failure'}→{'success' if sb else 'failure'}",
                      'A NE': na, 'B NE': nb, 'ΔNE': (nb - na) if _number(na) and _number(nb) else None,
                      'A video': _video(Path(run_dir), a, e, Path(page_dir)), 'B video': _video(Path(run_dir), b, e, Path(page_dir))})
@@ -118,21 +131,33 @@ def paired_rows(a: str, b: str, runs: dict[str, list[dict]], run_dir, page_dir) 
 # %% ../../nbs/49_run_report.ipynb #f6a51506
 _CSS = """
 body{font:14px/1.4 system-ui,-apple-system,Segoe UI,Roboto,sans-serif;margin:0 24px 48px;color:#222;background:#fafafa}
-h1{font-size:22px;margin:18px 0 4px}h2{font-size:17px;margin:26px 0 8px}p.meta{color:#666;margin:0 0 10px}
+h1{font-size:22px;margin:18px 0 4px}h2{font-size:17px;margin:26px 0 8px}p.meta{color:#555;margin:0 0 10px}
 table{border-collapse:collapse;background:#fff;box-shadow:0 1px 2px #0002;margin:4px 0 10px}
 th,td{padding:4px 10px;border-bottom:1px solid #e5e5e5;text-align:right;white-space:nowrap}
-th{background:#f0f0f0;cursor:pointer;user-select:none;position:sticky;top:0}th.l,td.l{text-align:left}
+th{background:#f0f0f0;cursor:pointer;user-select:none;position:sticky;top:0;z-index:1}th.l,td.l{text-align:left}
 th[aria-sort=ascending]::after{content:" ▲"}th[aria-sort=descending]::after{content:" ▼"}
 tr:hover td{background:#f5f9ff}td.ok{color:#1a7f37;font-weight:600}td.no{color:#c62828;font-weight:600}
+td.instr{max-width:20em;overflow:hidden;text-overflow:ellipsis;color:#444}
 .controls{display:flex;gap:14px;align-items:center;margin:6px 0;flex-wrap:wrap}.controls label{color:#444}
-input,select{font:inherit;padding:2px 6px}#player{position:fixed;right:16px;bottom:16px;background:#111;padding:6px;border-radius:6px;box-shadow:0 2px 10px #0006}
-#player video{display:block;max-width:560px}#player button{float:right;margin-bottom:4px}.pairsum td{text-align:left}
+input,select,button{font:inherit;padding:2px 6px}.pairsum td{text-align:left}[hidden]{display:none!important}
+tr#player-row>td,tr#player-row:hover>td{background:#eef2f7;white-space:normal;text-align:left;padding:10px}
+#player{display:inline-block;background:#fff;border:1px solid #c8d0da;border-radius:6px;padding:8px;max-width:100%;box-sizing:border-box}
+#player .ph{display:flex;align-items:center;gap:12px;margin-bottom:6px}#player .ph strong{color:#111;font-size:15px;flex:1}
+#player video{display:block;max-width:100%;background:#000}
+#player .pc{display:flex;align-items:center;gap:8px;margin-top:6px;flex-wrap:wrap;color:#222}#player .pc input[type=range]{flex:1;min-width:120px}
+#player p.pi{margin:8px 0 0;max-width:512px;color:#222;white-space:normal}#player p.pi b{color:#111}
 """
 
 _JS = """
 (function(){
+var pl=document.getElementById('player'),pv=pl.querySelector('video'),pt=document.getElementById('player-title'),
+    pi=document.getElementById('player-instruction'),seek=document.getElementById('player-seek'),
+    pf=document.getElementById('player-frame'),pp=document.getElementById('player-play'),rate=document.getElementById('player-rate'),
+    fps=4,frames=0;
+function closePlayer(){pv.pause();pl.hidden=true;var r=document.getElementById('player-row');if(r){document.body.appendChild(pl);r.remove();}}
 function key(row,i){var c=row.cells[i],v=c.getAttribute('data-v');if(v===null)return c.textContent.trim().toLowerCase();if(v==='')return null;return parseFloat(v);}
 function sortTable(t,i,th){
+  closePlayer();
   var dir=th.getAttribute('aria-sort')==='ascending'?'descending':'ascending';
   Array.prototype.forEach.call(t.tHead.rows[0].cells,function(h){h.removeAttribute('aria-sort');});
   th.setAttribute('aria-sort',dir);
@@ -148,7 +173,7 @@ Array.prototype.forEach.call(document.querySelectorAll('table.sortable'),functio
 });
 var fm=document.getElementById('f-method'),fo=document.getElementById('f-outcome'),ft=document.getElementById('f-text'),
     n=document.getElementById('shown'),et=document.getElementById('episodes');
-function filter(){var m=fm.value,o=fo.value,q=ft.value.trim().toLowerCase(),k=0;
+function filter(){closePlayer();var m=fm.value,o=fo.value,q=ft.value.trim().toLowerCase(),k=0;
   Array.prototype.forEach.call(et.tBodies[0].rows,function(r){
     var ok=(m===''||r.getAttribute('data-method')===m)&&(o===''||r.getAttribute('data-outcome')===o)&&
            (q===''||r.getAttribute('data-search').indexOf(q)>=0);
@@ -156,12 +181,29 @@ function filter(){var m=fm.value,o=fo.value,q=ft.value.trim().toLowerCase(),k=0;
   n.textContent=k;}
 [fm,fo].forEach(function(e){e.addEventListener('change',filter);});ft.addEventListener('input',filter);filter();
 var ps=document.getElementById('pair');
-function pair(){Array.prototype.forEach.call(document.querySelectorAll('section.pair'),function(s){s.hidden=s.id!==ps.value;});}
+function pair(){closePlayer();Array.prototype.forEach.call(document.querySelectorAll('section.pair'),function(s){s.hidden=s.id!==ps.value;});}
 if(ps){ps.addEventListener('change',pair);pair();}
-var pl=document.getElementById('player'),pv=pl.querySelector('video'),pt=pl.querySelector('span');
+function frameNow(){return Math.min(frames-1,Math.max(0,Math.floor(pv.currentTime*fps+1e-6)));}
+function show(){var k=frameNow();seek.value=k;pf.textContent='step '+k+' / '+Math.max(0,frames-1);pp.textContent=pv.paused?'play':'pause';}
+function go(k){pv.pause();k=Math.min(frames-1,Math.max(0,k));pv.currentTime=(k+0.5)/fps;seek.value=k;show();}
 document.addEventListener('click',function(e){var a=e.target.closest?e.target.closest('a.vid'):null;if(!a)return;
-  e.preventDefault();pv.src=a.getAttribute('href');pt.textContent=a.getAttribute('data-title');pl.hidden=false;pv.play();});
-pl.querySelector('button').addEventListener('click',function(){pv.pause();pl.hidden=true;});
+  e.preventDefault();closePlayer();
+  var tr=a.closest('tr'),row=document.createElement('tr'),td=document.createElement('td');
+  row.id='player-row';td.colSpan=tr.cells.length;td.appendChild(pl);row.appendChild(td);tr.parentNode.insertBefore(row,tr.nextSibling);
+  fps=parseFloat(a.getAttribute('data-fps'))||4;frames=parseInt(a.getAttribute('data-frames'),10)||0;
+  pt.textContent=a.getAttribute('data-title');pi.innerHTML='';
+  var ins=a.getAttribute('data-instruction');
+  if(ins){var b=document.createElement('b');b.textContent='Instruction: ';pi.appendChild(b);pi.appendChild(document.createTextNode(ins));}
+  pi.hidden=!ins;pl.hidden=false;pv.src=a.getAttribute('href');pv.playbackRate=parseFloat(rate.value);seek.max=Math.max(0,frames-1);show();
+  var p=pv.play();if(p&&p.catch)p.catch(function(){});});
+pv.addEventListener('loadedmetadata',function(){if(!frames)frames=Math.max(1,Math.round(pv.duration*fps));seek.max=frames-1;show();});
+['timeupdate','play','pause','seeked'].forEach(function(ev){pv.addEventListener(ev,show);});
+pp.addEventListener('click',function(){if(pv.paused){if(frameNow()>=frames-1)pv.currentTime=0;pv.play();}else pv.pause();});
+document.getElementById('player-back').addEventListener('click',function(){go(frameNow()-1);});
+document.getElementById('player-fwd').addEventListener('click',function(){go(frameNow()+1);});
+seek.addEventListener('input',function(){go(parseInt(seek.value,10));});
+rate.addEventListener('change',function(){pv.playbackRate=parseFloat(rate.value);});
+document.getElementById('player-close').addEventListener('click',closePlayer);
 })();
 """
 
@@ -175,7 +217,7 @@ _TEMPLATE = """<!DOCTYPE html>
 </head>
 <body>
 <h1>{{ title }}</h1>
-<p class="meta">Run folder <code>{{ run }}</code>: {{ summary|length }} method(s), {{ rows|length }} episode records. Click a column header to sort; a ▶ link plays the episode's video.</p>
+<p class="meta">Run folder <code>{{ run }}</code>: {{ summary|length }} method(s), {{ rows|length }} episode records. Click a column header to sort; a ▶ link plays the episode's video below its row, frame by frame if you like.</p>
 <h2 id="summary-h">Methods</h2>
 <table class="sortable" id="summary">
 <thead><tr><th class="l">method</th><th>episodes</th><th>scored</th><th>SR %</th><th>SPL %</th><th>NE m</th><th>nDTW %</th><th>collisions</th><th>steps</th><th>videos</th></tr></thead>
@@ -199,7 +241,7 @@ _TEMPLATE = """<!DOCTYPE html>
 <table class="sortable paired">
 <thead><tr><th class="l">episode</th><th class="l">scene</th><th>{{ p.summary.A }} SR</th><th>{{ p.summary.B }} SR</th><th class="l">change</th><th>{{ p.summary.A }} NE</th><th>{{ p.summary.B }} NE</th><th>ΔNE</th><th class="l">videos</th></tr></thead>
 <tbody>
-{% for r in p.rows %}<tr><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r['A SR']) }}{{ sr(r['B SR']) }}<td class="l">{{ r.change }}</td>{{ num(r['A NE'], 2) }}{{ num(r['B NE'], 2) }}{{ num(r['ΔNE'], 2, signed=True) }}<td class="l">{{ vid(r['A video'], p.summary.A, r.episode_id) }} {{ vid(r['B video'], p.summary.B, r.episode_id) }}</td></tr>
+{% for r in p.rows %}<tr><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r['A SR']) }}{{ sr(r['B SR']) }}<td class="l">{{ r.change }}</td>{{ num(r['A NE'], 2) }}{{ num(r['B NE'], 2) }}{{ num(r['ΔNE'], 2, signed=True) }}<td class="l">{{ vid(r['A video'], p.summary.A, r.episode_id, r.instruction) }} {{ vid(r['B video'], p.summary.B, r.episode_id, r.instruction) }}</td></tr>
 {% endfor %}</tbody>
 </table>
 </section>
@@ -208,16 +250,19 @@ _TEMPLATE = """<!DOCTYPE html>
 <div class="controls">
 <label for="f-method">method</label><select id="f-method"><option value="">all</option>{% for s in summary %}<option value="{{ s.method }}">{{ s.method }}</option>{% endfor %}</select>
 <label for="f-outcome">outcome</label><select id="f-outcome"><option value="">all</option><option value="success">success</option><option value="failure">failure</option><option value="unscored">unscored</option></select>
-<label for="f-text">episode or scene</label><input id="f-text" type="search" placeholder="filter">
+<label for="f-text">episode, scene or instruction</label><input id="f-text" type="search" placeholder="filter">
 <span><span id="shown">{{ rows|length }}</span> of {{ rows|length }} shown</span>
 </div>
 <table class="sortable" id="episodes">
-<thead><tr><th class="l">method</th><th class="l">episode</th><th class="l">scene</th><th>SR</th><th>SPL %</th><th>NE m</th><th>nDTW %</th><th>collisions</th><th>steps</th><th class="l">video</th></tr></thead>
+<thead><tr><th class="l">method</th><th class="l">episode</th><th class="l">scene</th><th>SR</th><th>SPL %</th><th>NE m</th><th>nDTW %</th><th>collisions</th><th>steps</th><th class="l">video</th><th class="l">instruction</th></tr></thead>
 <tbody>
-{% for r in rows %}<tr data-method="{{ r.method }}" data-outcome="{{ outcome(r) }}" data-search="{{ (r.episode_id ~ ' ' ~ r.scene)|lower }}"><td class="l">{{ r.method }}</td><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r.SR if r.scored else None) }}{{ num(pct(r.SPL), 1) }}{{ num(r.NE, 2) }}{{ num(pct(r.nDTW), 1) }}{{ num(r.collisions, 0) }}{{ num(r.steps, 0) }}<td class="l">{{ vid(r.video, r.method, r.episode_id) }}</td></tr>
+{% for r in rows %}<tr data-method="{{ r.method }}" data-outcome="{{ outcome(r) }}" data-search="{{ (r.episode_id ~ ' ' ~ r.scene ~ ' ' ~ r.instruction)|lower }}"><td class="l">{{ r.method }}</td><td class="l" data-v="{{ r.episode_id if r.episode_id.isdigit() else '' }}">{{ r.episode_id }}</td><td class="l">{{ r.scene }}</td>{{ sr(r.SR if r.scored else None) }}{{ num(pct(r.SPL), 1) }}{{ num(r.NE, 2) }}{{ num(pct(r.nDTW), 1) }}{{ num(r.collisions, 0) }}{{ num(r.steps, 0) }}<td class="l">{{ vid(r.video, r.method, r.episode_id, r.instruction) }}</td><td class="l instr" title="{{ r.instruction }}">{{ r.instruction or '–' }}</td></tr>
 {% endfor %}</tbody>
 </table>
-<div id="player" hidden><button type="button">close</button><span></span><video controls muted playsinline></video></div>
+<div id="player" hidden><div class="ph"><strong id="player-title"></strong><button type="button" id="player-close">close</button></div>
+<video muted playsinline preload="metadata"></video>
+<div class="pc" id="player-controls"><button type="button" id="player-back" title="the previous step">◀ step</button><button type="button" id="player-play">play</button><button type="button" id="player-fwd" title="the next step">step ▶</button><input type="range" id="player-seek" min="0" max="0" step="1" value="0" aria-label="step"><span id="player-frame">step 0 / 0</span><label>speed <select id="player-rate"><option value="0.5">0.5×</option><option value="1" selected>1×</option><option value="2">2×</option></select></label></div>
+<p class="pi" id="player-instruction" hidden></p></div>
 <script>{{ js }}</script>
 </body>
 </html>
@@ -238,9 +283,11 @@ def render_report(summary: Sequence[dict], rows: Sequence[dict], pairs: Sequence
     def sr(v):
         if v is None: return Markup('<td data-v="">–</td>')
         return Markup(f'<td class="{"ok" if v else "no"}" data-v="{float(v)!r}">{"✓" if v else "✗"}</td>')
-    def vid(href, method, eid):
-        if not href: return Markup('–' if method is None else '')
-        return Markup(f'<a class="vid" href="{esc(href)}" data-title="{esc(f"{method} · episode {eid}")}">▶ {esc(method)}</a>')
+    def vid(v, method, eid, instruction=''):
+        if not v: return Markup('–' if method is None else '')
+        meta = ''.join(f' data-{k}="{esc(str(v[k]))}"' for k in ('frames', 'fps') if v.get(k) is not None)
+        return Markup(f'<a class="vid" href="{esc(v["href"])}" data-title="{esc(f"{method} · episode {eid}")}"{meta}'
+                      f' data-instruction="{esc(instruction or "")}">▶ {esc(method)}</a>')
     def outcome(r): return ('success' if r['SR'] else 'failure') if r['scored'] else 'unscored'
     def pct(v): return None if v is None or (isinstance(v, float) and math.isnan(v)) else 100 * v   # percent, as the methods table
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined)
@@ -248,14 +295,18 @@ def render_report(summary: Sequence[dict], rows: Sequence[dict], pairs: Sequence
                                              js=Markup(_JS), num=num, sr=sr, vid=vid, outcome=outcome, fmt=_fmt, pct=pct)
 
 # %% ../../nbs/49_run_report.ipynb #75bae7ce
-def write_report(run_dir, out=None, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
-                 title: str | None = None) -> Path:
-    "The run folder's report page (see above); returns its path."
+def _shown_run(run_dir: Path) -> str:
+    "The run folder as the page shows it: relative to the repository that holds it, else as it is."
+    from route2step.provenance import find_repo_root
+    r, root = Path(run_dir).resolve(), find_repo_root(run_dir)
+    return r.relative_to(root).as_posix() if root and r.is_relative_to(root) else str(r)
+
+def report_html(run_dir, page_dir, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
+                title: str | None = None, instructions: dict | None = None) -> str:
+    "The report page of a run folder for a page that lives in `page_dir` (its links are relative to it; see above)."
     run_dir = Path(run_dir)
     runs = run_records(run_dir, methods)
-    out = Path(out) if out else run_dir / 'report' / 'index.html'
-    page_dir = out.parent
-    rows = episode_rows(runs, run_dir, page_dir)
+    rows = episode_rows(runs, run_dir, page_dir, instructions)
     names = list(runs)
     combos = [(a, b) for i, a in enumerate(names) for b in names[i + 1:]]
     if pair is not None:
@@ -263,9 +314,16 @@ def write_report(run_dir, out=None, *, methods: Sequence[str] | None = None, pai
         bad = [m for m in pair if m not in runs]
         if len(pair) != 2 or bad: raise ValueError(f"{run_dir}: pair must name two methods of the run ({', '.join(names)}), got {list(pair)}")
         combos = [pair] + [c for c in combos if set(c) != set(pair)]
-    pairs = [paired_rows(a, b, runs, run_dir, page_dir) for a, b in combos]
-    text = render_report(method_summary(runs, rows), rows, pairs, title=title or f"route2step run report: {run_dir.name}",
-                         run=str(run_dir))
+    pairs = [paired_rows(a, b, runs, run_dir, page_dir, instructions) for a, b in combos]
+    return render_report(method_summary(runs, rows), rows, pairs, title=title or f"route2step run report: {run_dir.name}",
+                         run=_shown_run(run_dir))
+
+def write_report(run_dir, out=None, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
+                 title: str | None = None, instructions: dict | None = None) -> Path:
+    "The run folder's report page (see above); returns its path."
+    run_dir = Path(run_dir)
+    out = Path(out) if out else run_dir / 'report' / 'index.html'
+    text = report_html(run_dir, out.parent, methods=methods, pair=pair, title=title, instructions=instructions)
     if not (out.exists() and out.read_text(encoding='utf-8') == text):
         with atomic_write(out) as f: f.write(text)
         os.chmod(out, 0o644)                                   # readable by a web server that serves the run folder
@@ -299,6 +357,63 @@ def check_page(path) -> list[str]:
         elif not (p.parent / link.split('#')[0]).is_file(): problems.append(f"{link}: no such file")
     return problems
 
+# %% ../../nbs/49_run_report.ipynb #2896cd1a
+BUNDLE_MARK = '.route2step-report'
+
+def _linked_files(text: str) -> list[str]:
+    parser = _Links(); parser.feed(text); parser.close()
+    return [l for l in dict.fromkeys(parser.links) if not l.startswith('#')]
+
+def _bundle_folder(run_dir: Path, dest: Path, text: str) -> None:
+    "Write the page `text` and every file it links (relative to `run_dir`) into the new folder `dest`."
+    import json, shutil
+    dest.mkdir(parents=True)
+    for link in _linked_files(text):
+        src, to = run_dir / link, dest / link
+        if not src.resolve().is_relative_to(run_dir.resolve()) or not src.is_file():
+            raise FileNotFoundError(f"{run_dir}: the page links {link}, which is not a file of the run folder")
+        to.parent.mkdir(parents=True, exist_ok=True); shutil.copyfile(src, to)
+    (dest / 'index.html').write_text(text, encoding='utf-8')
+    (dest / BUNDLE_MARK).write_text(json.dumps({'run': _shown_run(run_dir), 'files': 1 + len(_linked_files(text))}) + '\n')
+
+def check_bundle_dest(dest) -> Path:
+    "`dest` as a bundle's place: a new or empty folder, an earlier bundle, or a `.zip` path that is not a folder; else an error naming it."
+    dest = Path(dest)
+    if dest.suffix.lower() == '.zip':
+        if dest.is_dir(): raise IsADirectoryError(f"{dest}: a folder; a zip bundle needs a file path")
+    elif dest.exists() and (not dest.is_dir() or (any(dest.iterdir()) and not (dest / BUNDLE_MARK).exists())):
+        raise FileExistsError(f"{dest}: exists and is not a report bundle (no {BUNDLE_MARK}); give a new or empty folder, or a .zip path")
+    return dest
+
+def write_bundle(run_dir, dest, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
+                 title: str | None = None, instructions: dict | None = None) -> Path:
+    """The report page with its videos, on their own (see above): the folder `dest` (`index.html`, `videos/...`), or a
+    zip file when `dest` ends in `.zip`; returns `dest`."""
+    import shutil, zipfile
+    run_dir, dest = Path(run_dir), Path(dest)
+    text = report_html(run_dir, run_dir, methods=methods, pair=pair, title=title, instructions=instructions)   # links: videos/<method>/...
+    is_zip = check_bundle_dest(dest).suffix.lower() == '.zip'
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        _bundle_folder(run_dir, tmp / 'b' if is_zip else tmp, text)
+        if is_zip:
+            z = tmp / 'bundle.zip'
+            with zipfile.ZipFile(z, 'w', zipfile.ZIP_STORED) as f:          # MP4s do not compress
+                for q in sorted((tmp / 'b').rglob('*')):
+                    if q.is_file(): f.write(q, (Path(dest.stem) / q.relative_to(tmp / 'b')).as_posix())
+            os.chmod(z, 0o644); os.replace(z, dest); shutil.rmtree(tmp)
+        else:
+            old = dest.with_name(f".{dest.name}.{os.getpid()}.old")
+            if dest.exists(): os.replace(dest, old)
+            os.replace(tmp, dest)
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return dest
+
 # %% ../../nbs/49_run_report.ipynb #e4025c38
 MAIN_RESULTS_METHODS = ('unified', 'expert_path', 'level_separated', 'true_progress_mag')
 
@@ -331,5 +446,14 @@ def profile_report(root, cfg: dict, *, progress: bool = False) -> dict:
     for m in have:
         if ids: videos += profile_videos(root, cfg, folder / f'{m}.jsonl', episode_ids=ids, progress=progress)
     pair = S['pair'] if all(m in have for m in S['pair']) else None
-    page = write_report(run, methods=have, pair=pair, title=f"route2step run report: profile {cfg['profile']}")
-    return {'report': page, 'videos': videos, 'methods': have}
+    title, instructions = f"route2step run report: profile {cfg['profile']}", profile_instructions(root, cfg)
+    page = write_report(run, methods=have, pair=pair, title=title, instructions=instructions)
+    return {'report': page, 'videos': videos, 'methods': have, 'pair': pair, 'title': title, 'instructions': instructions}
+
+def profile_instructions(root, cfg: dict) -> dict[str, str]:
+    "Episode id → instruction of the profile's evaluation split (for records written before records carried it); {} where the split is not here."
+    from route2step.alignment.sources import load_profile_split
+    from route2step.navigation.variants import variant_settings
+    try: sp = load_profile_split(root, cfg, variant_settings(cfg)['eval_split'])
+    except (FileNotFoundError, ValueError): return {}
+    return {e.episode_id: e.instruction_text for e in sp.episodes}

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import dataclass
 import os
 import re
 from functools import lru_cache
@@ -19,10 +20,12 @@ from ..core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, angular_distance, 
 from ..modules.interface import parse_state, NORMAL, RECOVERING
 
 # %% auto #0
-__all__ = ['VIDEO_CHOICES', 'ACTION_WORDS', 'NORMAL_RGB', 'RECOVERING_RGB', 'PANEL', 'TITLE_H', 'INFO_H', 'FRAME_SIZE',
-           'PLACEHOLDER', 'VIDEO_LAYOUT', 'check_record', 'frame_interface', 'replay', 'TopDownMap', 'font_covers',
-           'video_title', 'compose_frame', 'imageio_module', 'write_video', 'video_info', 'episode_video',
-           'select_records', 'video_name', 'write_videos', 'videos_dir', 'records_split', 'profile_videos']
+__all__ = ['VIDEO_CHOICES', 'ACTION_WORDS', 'NORMAL_RGB', 'RECOVERING_RGB', 'PANEL', 'TITLE_H', 'INFO_H', 'LINE_H', 'FRAME_SIZE',
+           'PLACEHOLDER', 'MISSING_GLYPH', 'VIDEO_LAYOUT', 'check_record', 'frame_interface', 'replay', 'TopDownMap',
+           'frames_font_path', 'font_covers', 'drawable', 'video_title', 'active_span', 'DrawnText', 'FrameLayout',
+           'instruction_lines', 'frame_size', 'frame_layout', 'compose_frame', 'imageio_module', 'write_video',
+           'video_info', 'episode_video', 'select_records', 'video_name', 'write_videos', 'videos_dir', 'records_split',
+           'profile_videos']
 
 # %% ../../nbs/48_video.ipynb #b2e5268e
 VIDEO_CHOICES = ('none', 'failures', 'all')
@@ -148,20 +151,36 @@ class TopDownMap:
 # %% ../../nbs/48_video.ipynb #88a1f68e
 PANEL = (256, 192)
 TITLE_H, INFO_H = 28, 84
-FRAME_SIZE = (2 * PANEL[0], TITLE_H + PANEL[1] + INFO_H)        # (width, height) = (512, 304)
+LINE_H = 15                                                     # one line of the instruction band
+FRAME_SIZE = (2 * PANEL[0], TITLE_H + PANEL[1] + INFO_H)        # (width, height) above the instruction band: (512, 304)
+
+def frames_font_path() -> Path:
+    "The frames' font: DejaVu Sans, the TrueType font matplotlib ships (Latin, Greek, Cyrillic, dashes, arrows)."
+    import matplotlib
+    return Path(matplotlib.get_data_path()) / 'fonts' / 'ttf' / 'DejaVuSans.ttf'
 
 @lru_cache(maxsize=4)
 def _font(size: int):
     from PIL import ImageFont
-    return ImageFont.load_default(size=size)
+    return ImageFont.truetype(str(frames_font_path()), size)
 
-PLACEHOLDER = '-'        # no action (the last frame) or no sub-instruction: ASCII, which the frame's font draws
+@lru_cache(maxsize=1)
+def _covered() -> frozenset:
+    from fontTools.ttLib import TTFont
+    with TTFont(str(frames_font_path()), lazy=True) as f: return frozenset(f.getBestCmap())
 
-def font_covers(text: str, size: int = 12) -> bool:
-    "Whether the frames' font has a glyph for every character of `text` (a missing one would be drawn as a box)."
-    f = _font(size)
-    missing = bytes(f.getmask('\U0010fffd'))
-    return all(ch.isspace() or bytes(f.getmask(ch)) != missing for ch in text)
+PLACEHOLDER = '-'        # no action (the last frame) or no sub-instruction
+MISSING_GLYPH = '?'      # drawn for a character the font has no glyph for (a box otherwise)
+
+def font_covers(text: str) -> bool:
+    "Whether the frames' font has a glyph for every character of `text` (its character map; blanks need none)."
+    cov = _covered()
+    return all(ch.isspace() or ord(ch) in cov for ch in text)
+
+def drawable(text: str) -> str:
+    "`text` with every character the frames' font cannot draw replaced by `MISSING_GLYPH`, and blanks made spaces."
+    cov = _covered()
+    return ''.join(' ' if ch.isspace() else ch if ord(ch) in cov else MISSING_GLYPH for ch in text)
 
 def video_title(method: str, record: dict) -> str:
     "`method · episode ID · success|failure|unscored · NE x.xx m` of a record."
@@ -186,44 +205,116 @@ def _fit(ego, size) -> np.ndarray:
     out[y:y + h, x:x + w] = im
     return out
 
-def _wrap(draw, text: str, font, width: int, lines: int) -> list[str]:
+def _text_width(text: str, size: int) -> float:
+    return _font(size).getlength(text)
+
+def _wrap(text: str, size: int, width: int, lines: int | None = None) -> list[str]:
+    "`text`'s words in lines no wider than `width` pixels; at most `lines` of them (the last then ends in ' ...')."
     words, out, cur = text.split(), [], ''
     for w in words:
         nxt = f"{cur} {w}".strip()
-        if draw.textlength(nxt, font=font) <= width or not cur: cur = nxt
+        if _text_width(nxt, size) <= width or not cur: cur = nxt
         else: out.append(cur); cur = w
     if cur: out.append(cur)
-    if len(out) > lines: out = out[:lines]; out[-1] = out[-1].rstrip('.,;') + ' ...'
+    if lines is not None and len(out) > lines: out = out[:lines]; out[-1] = out[-1].rstrip('.,;') + ' ...'
     return out
 
-def compose_frame(ego, topdown: np.ndarray, title: str, info: dict, *, n_steps: int | None = None) -> np.ndarray:
-    "One video frame (`FRAME_SIZE`) from the egocentric view, the drawn map, the title and `frame_interface`'s entry."
-    from PIL import Image, ImageDraw
-    W, H = FRAME_SIZE
-    img = Image.new('RGB', (W, H), (18, 18, 18)); d = ImageDraw.Draw(img)
-    d.text((8, 6), title, fill=(255, 255, 255), font=_font(14))
-    img.paste(Image.fromarray(_fit(ego, PANEL)), (0, TITLE_H))
-    img.paste(Image.fromarray(_fit(topdown, PANEL)), (PANEL[0], TITLE_H))
-    y, f = TITLE_H + PANEL[1] + 6, _font(12)
+def _norm(w: str) -> str:
+    return re.sub(r'\W+', '', w.lower())
+
+def active_span(instruction: str, sub_instruction: str | None) -> range:
+    """The word positions of `instruction` (its blank-separated words) that the active sub-instruction is: where its
+    words occur in order, compared without case and punctuation; empty when it is not part of the instruction (a
+    generated sub-instruction, a Recovering one, [STOP])."""
+    words, sub = [_norm(w) for w in instruction.split()], [_norm(w) for w in (sub_instruction or '').split()]
+    sub = [w for w in sub if w]
+    if not sub: return range(0)
+    for i in range(len(words) - len(sub) + 1):
+        if words[i:i + len(sub)] == sub: return range(i, i + len(sub))
+    return range(0)
+
+@dataclass(frozen=True)
+class DrawnText:
+    "One string a frame draws: where, how big, in what colour, and what it is (`role`)."
+    x: float
+    y: float
+    text: str
+    size: int
+    fill: tuple[int, int, int]
+    role: str                # title | head | replanned | state | sub_instruction | no_interface | instruction_label | instruction
+
+@dataclass(frozen=True)
+class FrameLayout:
+    "A frame's size, its filled boxes ((x0, y0, x1, y1), colour) and every string it draws, in drawing order."
+    size: tuple[int, int]
+    boxes: tuple
+    texts: tuple[DrawnText, ...]
+
+    def text_of(self, role: str) -> str:
+        "The words drawn with `role`, in order, joined by single spaces."
+        return ' '.join(t.text for t in self.texts if t.role == role)
+
+def instruction_lines(instruction: str | None) -> list[str]:
+    "The instruction band's lines: the whole instruction, wrapped to the frame's width (never cut)."
+    return _wrap(drawable(instruction), 11, FRAME_SIZE[0] - 16) if instruction and instruction.strip() else []
+
+def frame_size(instruction: str | None = None) -> tuple[int, int]:
+    "(width, height) of a video's frames: `FRAME_SIZE` and the band that holds the whole instruction, in multiples of 16."
+    n = len(instruction_lines(instruction))
+    h = FRAME_SIZE[1] + (18 + n * LINE_H + 6 if n else 0)
+    return FRAME_SIZE[0], -(-h // 16) * 16
+
+def frame_layout(title: str, info: dict, *, instruction: str | None = None, n_steps: int | None = None) -> FrameLayout:
+    "What a frame draws besides the two panels (see above): boxes and strings with their places."
+    W, H = frame_size(instruction)
+    boxes, texts = [], []
+    def text(x, y, s, size, fill, role): texts.append(DrawnText(x, y, drawable(s), size, fill, role))
+    text(8, 6, title, 14, (255, 255, 255), 'title')
+    y = TITLE_H + PANEL[1] + 6
     head = f"step {info['step']}" + (f"/{n_steps}" if n_steps is not None else '') + f"   action: {info['action'] or PLACEHOLDER}"
     if info.get('chunk'): head += f"   chunk: {' '.join(info['chunk'])}"
-    d.text((8, y), head, fill=(220, 220, 220), font=f)
+    text(8, y, head, 12, (220, 220, 220), 'head')
     if info.get('replanned'):
-        tag = 'MIA re-planned'; tw = d.textlength(tag, font=f)
-        d.rectangle([W - tw - 16, y - 2, W - 6, y + 15], fill=(200, 160, 0)); d.text((W - tw - 11, y), tag, fill=(0, 0, 0), font=f)
+        tag = 'MIA re-planned'; tw = _text_width(tag, 12)
+        boxes.append(((W - tw - 16, y - 2, W - 6, y + 15), (200, 160, 0))); text(W - tw - 11, y, tag, 12, (0, 0, 0), 'replanned')
     y += 22
+    span = range(0)
     if not info.get('has_interface'):
-        d.text((8, y), 'no interface: the agent records no decisions', fill=(160, 160, 160), font=f)
-        return np.asarray(img)
-    state = info.get('state')
-    if state:
-        col = RECOVERING_RGB if state == RECOVERING else (40, 160, 70)
-        tw = d.textlength(state, font=f)
-        d.rectangle([6, y - 2, 16 + tw, y + 15], fill=col); d.text((11, y), state, fill=(255, 255, 255), font=f)
-        x0 = 24 + tw
-    else: x0 = 8
-    for i, line in enumerate(_wrap(d, info.get('sub_instruction') or PLACEHOLDER, f, W - x0 - 8, 3)):
-        d.text((x0, y + 17 * i), line, fill=(255, 255, 255), font=f)
+        text(8, y, 'no interface: the agent records no decisions', 12, (160, 160, 160), 'no_interface')
+    else:
+        state, x0 = info.get('state'), 8
+        if state:
+            tw = _text_width(state, 12)
+            boxes.append(((6, y - 2, 16 + tw, y + 15), RECOVERING_RGB if state == RECOVERING else (40, 160, 70)))
+            text(11, y, state, 12, (255, 255, 255), 'state'); x0 = 24 + tw
+        for i, line in enumerate(_wrap(drawable(info.get('sub_instruction') or PLACEHOLDER), 12, W - x0 - 8, 3)):
+            text(x0, y + 17 * i, line, 12, (255, 255, 255), 'sub_instruction')
+        if instruction and state != RECOVERING: span = active_span(instruction, info.get('sub_instruction'))
+    lines = instruction_lines(instruction)
+    if lines:
+        y = FRAME_SIZE[1] + 2
+        boxes.append(((0, FRAME_SIZE[1], W, H), (32, 32, 32)))
+        text(8, y, 'instruction (the active sub-instruction in yellow where it is part of it)' if span else 'instruction', 10,
+             (150, 150, 150), 'instruction_label')
+        k, y = 0, y + 16
+        for line in lines:
+            x = 8
+            for w in line.split(' '):
+                text(x, y, w, 11, (255, 214, 0) if k in span else (230, 230, 230), 'instruction')
+                x += _text_width(w + ' ', 11); k += 1
+            y += LINE_H
+    return FrameLayout((W, H), tuple(boxes), tuple(texts))
+
+def compose_frame(ego, topdown: np.ndarray, title: str, info: dict, *, instruction: str | None = None,
+                  n_steps: int | None = None) -> np.ndarray:
+    "One video frame (`frame_size(instruction)`) from the egocentric view, the drawn map, the title, `frame_interface`'s entry and the instruction."
+    from PIL import Image, ImageDraw
+    L = frame_layout(title, info, instruction=instruction, n_steps=n_steps)
+    img = Image.new('RGB', L.size, (18, 18, 18)); d = ImageDraw.Draw(img)
+    img.paste(Image.fromarray(_fit(ego, PANEL)), (0, TITLE_H))
+    img.paste(Image.fromarray(_fit(topdown, PANEL)), (PANEL[0], TITLE_H))
+    for box, fill in L.boxes: d.rectangle(box, fill=fill)
+    for t in L.texts: d.text((t.x, t.y), t.text, fill=t.fill, font=_font(t.size))
     return np.asarray(img)
 
 # %% ../../nbs/48_video.ipynb #e3fbcc28
@@ -282,9 +373,10 @@ def episode_video(env, episode, record: dict, path, *, method: str = '', fps: fl
     n_steps = len(P) - 1
     def frames():
         for t, ego in enumerate(_chain(first, frames_in)):
-            yield compose_frame(ego, m.draw(P[:t + 1], steps[:t], H[t]), title, fi[t], n_steps=n_steps)
+            yield compose_frame(ego, m.draw(P[:t + 1], steps[:t], H[t]), title, fi[t], instruction=episode.instruction_text, n_steps=n_steps)
     n = write_video(frames(), path, fps=fps)
-    return {'path': Path(path), 'frames': n, 'width': FRAME_SIZE[0], 'height': FRAME_SIZE[1]}
+    W, Hh = frame_size(episode.instruction_text)
+    return {'path': Path(path), 'frames': n, 'width': W, 'height': Hh}
 
 def _chain(first, rest):
     yield first
@@ -302,11 +394,11 @@ def video_name(episode_id) -> str:
     "The file name of an episode's video (characters other than letters, digits, '.', '_', '-' replaced)."
     return re.sub(r'[^A-Za-z0-9._-]', '_', str(episode_id)) + '.mp4'
 
-VIDEO_LAYOUT = 1      # raise when the frame's layout or drawing changes, so that existing videos are redrawn
+VIDEO_LAYOUT = 2      # raise when the frame's layout or drawing changes, so that existing videos are redrawn
 
-def _key(record: dict, method: str, fps: float) -> str:
+def _key(record: dict, method: str, fps: float, instruction: str) -> str:
     keep = {k: record.get(k) for k in ('episode_id', 'actions', 'positions', 'headings', 'decisions', 'SR', 'NE')}
-    return hashlib.sha256(json.dumps([keep, method, fps, FRAME_SIZE, VIDEO_LAYOUT], sort_keys=True, default=str).encode()).hexdigest()
+    return hashlib.sha256(json.dumps([keep, method, fps, instruction, FRAME_SIZE, VIDEO_LAYOUT], sort_keys=True, default=str).encode()).hexdigest()
 
 def write_videos(records: Sequence[dict], episodes, make_env: Callable, out_dir, *, which: str = 'all', method: str = '',
                  fps: float = 4, force: bool = False, source=None, progress: bool = False) -> list[Path]:
@@ -323,7 +415,7 @@ def write_videos(records: Sequence[dict], episodes, make_env: Callable, out_dir,
     try:
         for r in todo:
             p, side = out / video_name(r['episode_id']), out / (video_name(r['episode_id'])[:-4] + '.json')
-            key = _key(r, method, fps)
+            key = _key(r, method, fps, by[r['episode_id']].instruction_text)
             if not force and p.exists() and side.exists():
                 try:
                     if json.loads(side.read_text()).get('key') == key: paths.append(p); continue
@@ -332,7 +424,8 @@ def write_videos(records: Sequence[dict], episodes, make_env: Callable, out_dir,
             v = episode_video(env, by[r['episode_id']], r, p, method=method, fps=fps, source=source)
             with atomic_write(side) as f:
                 json.dump({'method': method, 'episode_id': r['episode_id'], 'frames': v['frames'], 'width': v['width'],
-                           'height': v['height'], 'fps': fps, 'key': key}, f, indent=1)
+                           'height': v['height'], 'fps': fps,
+                           'instruction': by[r['episode_id']].instruction_text, 'key': key}, f, indent=1)
             if progress: print(f"  {p} ({v['frames']} frames)", flush=True)
             paths.append(p)
     finally:

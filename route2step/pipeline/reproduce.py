@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import stages as st
-from ..layout import run_layout, shown, under, world_settings
+from ..layout import run_layout, shown, under, world_settings, note_run_profile, RUN_PROFILE_NOTE
 from .profile import Profile, as_profile
 
 # %% auto #0
@@ -532,12 +532,18 @@ def record_reproduce(root, cfg: dict, timings: dict, total: float, fresh: bool =
         same = abs(started - float(inst.get('finished_epoch', 0))) < 120
         extra = {'install_seconds': inst.get('seconds'), 'install_finished_utc': inst.get('finished_utc'), 'install_in_this_run': same,
                  **({'total_with_install_seconds': round(total + float(inst['seconds']), 1)} if same else {})}
+    if fresh:   # the goal is about a fresh clone's `make reproduce`: the run with its install
+        extra['goal_figure'] = 'total_with_install_seconds'
+        if 'total_with_install_seconds' not in extra:
+            extra['goal_figure_note'] = ("not measured: this run's install was not just before it (an existing .venv); total_seconds "
+                                         "is the run alone, without the install a fresh clone adds")
     extra['calibration'] = calibration_workload()
     return write_bench('reproduce' if fresh else 'reproduce_rerun',
                        {'profile': cfg['profile'], 'fresh': fresh, 'lanes': lanes, 'total_seconds': round(total, 1), **extra, **mem,
                         'seconds': timings}, out_dir=Path(root) / cfg['results_dir'] / 'bench',
-                       goals={'total_seconds': ('<= 3600 for embedded, <= 600 for smoke, from a fresh clone' if fresh else
-                                                'fast: stages and notebooks whose inputs are unchanged are not recomputed')},
+                       goals={'total_with_install_seconds': '<= 3600 for embedded, <= 600 for smoke: `make reproduce` on a fresh clone, '
+                                                            'its install included'} if fresh else
+                             {'total_seconds': 'fast: stages and notebooks whose inputs are unchanged are not recomputed'},
                        notes=('every stage computed (the run started without ' + cfg['run_dir'] + ')') if fresh else
                              'stages and notebooks whose inputs were unchanged were not recomputed (0 s or a few seconds)')
 
@@ -556,7 +562,8 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
     pipeline = profile_stages(root, cfg) if stages else Pipeline(())
     if rerun: downstream(pipeline.stages, rerun)          # an unknown stage name fails before anything runs
     timings, past = {}, recorded_seconds(root, cfg)
-    fresh = not L.run.is_dir() or not any(p for p in L.run.iterdir() if p.name not in ('notebooks', 'logs'))
+    fresh = not L.run.is_dir() or not any(p for p in L.run.iterdir() if p.name not in ('notebooks', 'logs', RUN_PROFILE_NOTE))
+    note_run_profile(root, cfg)                           # the run folder says which profile made it (see layout)
     t_start, memory = time.time(), TreeMemory()
     modules = (cfg.get('sft') or {}).get('stages')
     if stages and not world_settings(cfg) and (modules or cfg.get('variants')):   # real data: check everything first

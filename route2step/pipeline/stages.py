@@ -9,13 +9,13 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from ..layout import run_layout, shown, under, world_settings, profile_path
+from ..layout import run_layout, shown, under, world_settings, profile_path, note_run_profile
 from .profile import Profile, as_profile
 
 # %% auto #0
 __all__ = ['run_world', 'run_encoder', 'load_profile_encoder', 'run_espa', 'run_perturb', 'train_stage', 'run_vision',
            'run_train', 'run_rollouts', 'run_variants', 'episode_videos', 'profile_on_world', 'run_evaluate',
-           'run_transfer', 'run_video', 'run_report', 'run_trials']
+           'run_transfer', 'records_run_profile', 'run_video', 'run_report', 'run_trials']
 
 # %% ../../nbs/85_stages.ipynb #5d65abfd
 def run_world(root, cfg: Profile | None = None, *, preset: str | None = None, seed: int | None = None, out=None,
@@ -283,6 +283,7 @@ def run_evaluate(root, cfg: Profile, *, variants: Sequence[str] | None = None, s
     """Evaluate the variants (see above); prints each one's NE, OS, SR, SPL and nDTW. {variant: records}. With `world` (a folder
     of another generated world), the profile's trained agents on that world's episodes (`profile_on_world`)."""
     cfg = as_profile(cfg)
+    note_run_profile(root, cfg)                           # the run folder says which profile made its records
     if world is not None:
         cfg = profile_on_world(root, cfg, world)
         print(f"evaluating on the world {world}: records in {run_layout(root, cfg).eval}", flush=True)
@@ -313,6 +314,7 @@ def run_transfer(root, cfg: Profile, *, policies: Sequence[str] | None = None, w
                  progress: bool = True) -> dict[str, list[dict]]:
     "Evaluate the frozen `policies` (default: all) base and +MIA; prints SR, SPL and NE. {'<policy> base|+MIA': records}."
     cfg = as_profile(cfg)
+    note_run_profile(root, cfg)
     from route2step.navigation.transfer import evaluate_transfer, TRANSFER_POLICIES
     from route2step.metrics import aggregate
     out = {}
@@ -322,6 +324,31 @@ def run_transfer(root, cfg: Profile, *, policies: Sequence[str] | None = None, w
             a = aggregate(recs)
             print(f"{pol} {'+MIA' if with_mia else 'base'}: {a['episodes']} episodes  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  NE {a['NE']:.2f}")
     return out
+
+def records_run_profile(root, records, profile: str | None = None, *, command: str = 'video') -> Profile:
+    """The checked profile to read `records` (a file of a run folder) with: `profile` when given, else the one the run
+    folder names (`layout.records_profile`). Where the two disagree, a warning on stderr says so, naming both."""
+    import sys
+    from route2step.layout import records_profile
+    from route2step.pipeline.profile import load_profile
+    records = Path(records)
+    found = records_profile(root, records)
+    if profile is None:
+        if found is None:
+            raise ValueError(f"{records}: cannot tell which profile made these records (no profile.json in a folder above it, and no "
+                             f"profile in configs/ has its run folder there); pass --profile")
+        print(f"{command}: profile {found.name} (from {found.source})", file=sys.stderr, flush=True)
+        return load_profile(found.path or found.name, root)
+    cfg = load_profile(profile, root)
+    run = run_layout(root, cfg).run.resolve()
+    if not records.resolve().is_relative_to(run):
+        made = f"they are in the run folder of profile {found.name} ({found.source})" if found else "no profile names their run folder"
+        print(f"{command}: warning: {shown(records, root)} is not in the run folder of profile {cfg['profile']} ({shown(run, Path(root).resolve())}); "
+              f"{made}; reading them with {cfg['profile']}, as --profile asks", file=sys.stderr, flush=True)
+    elif found is not None and found.name != cfg['profile']:
+        print(f"{command}: warning: {found.source} says profile {found.name} made this run folder; reading it with {cfg['profile']}, "
+              "as --profile asks", file=sys.stderr, flush=True)
+    return cfg
 
 def run_video(root, cfg: Profile, records, *, episodes: Sequence[str] | None = None, which: str | None = None,
               split: str | None = None, out=None, force: bool = False) -> list[Path]:
@@ -335,18 +362,32 @@ def run_video(root, cfg: Profile, records, *, episodes: Sequence[str] | None = N
     return paths
 
 def run_report(root=None, cfg: Profile | None = None, *, run_dir=None, out=None, methods: Sequence[str] | None = None,
-               pair: Sequence[str] | None = None, progress: bool = True) -> Path:
-    "Write the run's page (see above) and print where; returns the page's path."
+               pair: Sequence[str] | None = None, bundle=None, progress: bool = True) -> Path:
+    """Write the run's page (see above) and print where; returns the page's path. `bundle` (a folder, or a `.zip`) also
+    writes the page with copies of its videos there (`run_report.write_bundle`)."""
     if cfg is not None: cfg = as_profile(cfg)
-    from route2step.navigation.run_report import write_report, profile_report
+    from route2step.navigation.run_report import write_report, write_bundle, check_bundle_dest, profile_report, profile_instructions
+    if bundle is not None: check_bundle_dest(bundle)          # a bad place is refused before anything is written
     if run_dir is not None:
-        page = write_report(Path(run_dir), out, methods=methods, pair=pair)
-        print(f"report: {page}")
+        from route2step.layout import records_profile
+        from route2step.pipeline.profile import load_profile
+        run_dir = Path(run_dir)
+        found, instructions = records_profile(root or Path.cwd(), run_dir / 'eval'), None   # the split's instructions, for records that lack them
+        if found and root:
+            try: instructions = profile_instructions(root, load_profile(found.path or found.name, root))
+            except (ValueError, KeyError, OSError) as e: print(f"report: no instructions from profile {found.name} ({e})", flush=True)
+        page = write_report(run_dir, out, methods=methods, pair=pair, instructions=instructions)
+        print(f"report: {shown(page, root) if root else page}")
+        if bundle is not None:
+            print(f"report bundle: {write_bundle(run_dir, bundle, methods=methods, pair=pair, instructions=instructions)}")
         return page
     if cfg is None: raise ValueError("report: give a RUN_DIR (a run folder with eval/<method>.jsonl) or --profile")
     r = profile_report(root, cfg, progress=progress)
     print(f"report: {shown(r['report'], root)} ({', '.join(r['methods'])}; {len(r['videos'])} episode video(s) in "
           f"{shown(run_layout(root, cfg).videos, root)}/)", flush=True)
+    if bundle is not None:
+        b = write_bundle(run_layout(root, cfg).run, bundle, methods=r['methods'], pair=r['pair'], title=r['title'], instructions=r['instructions'])
+        print(f"report bundle: {b}", flush=True)
     return r['report']
 
 def run_trials(root, cfg: Profile, *, progress: bool = True) -> dict[str, Path]:
