@@ -563,7 +563,6 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
     if rerun: downstream(pipeline.stages, rerun)          # an unknown stage name fails before anything runs
     timings, past = {}, recorded_seconds(root, cfg)
     fresh = not L.run.is_dir() or not any(p for p in L.run.iterdir() if p.name not in ('notebooks', 'logs', RUN_PROFILE_NOTE))
-    note_run_profile(root, cfg)                           # the run folder says which profile made it (see layout)
     t_start, memory = time.time(), TreeMemory()
     modules = (cfg.get('sft') or {}).get('stages')
     if stages and not world_settings(cfg) and (modules or cfg.get('variants')):   # real data: check everything first
@@ -572,6 +571,7 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
             print(f"{cfg.path or cfg.name}: the real-data chain cannot start:\n" + '\n'.join(f"  - {p}" for p in problems) +
                   "\n(see data_manifests/ and `route2step data check`; the README's paper-profile section lists the set-up)", file=sys.stderr)
             return 2
+    if stages: note_run_profile(root, cfg)                # the run folder says which profile made it (see layout)
     if run_stages(pipeline, root, lanes, L.logs, timings, past=past, rerun=rerun): return 1
     if run_notebooks(root, cfg, nbs, lanes, timings, force=force, past=past): return 1
     if not notebooks and stages: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh, lanes=lanes, tree_peak_mib=memory.stop())
