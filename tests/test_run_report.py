@@ -287,11 +287,11 @@ def test_the_figure_tools_shoot_the_open_player_and_one_frame(smoke_run, report,
     rec = read_records(d / 'run/eval/forward.jsonl')[0]
     shot = tmp_path / 'shot.png'
     r = subprocess.run([sys.executable, str(tools / 'screenshot_report.py'), str(report), str(shot), '--play', f"forward:{rec['episode_id']}",
-                        '--step', '2', '--width', '1100', '--height', '900'], capture_output=True, text=True)
+                        '--step', '2', '--width', '1100', '--height', '900', '--top'], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert Image.open(shot).size == (1100, 900)
     notes = json.loads(shot.with_name('shot.provenance.json').read_text())['notes']
-    assert notes.endswith(f"the player open on forward · episode {rec['episode_id']}, step 2")
+    assert notes.endswith(f"the player open on forward · episode {rec['episode_id']}, step 2, from the top of the page")
     frame = tmp_path / 'frame.png'
     r = subprocess.run([sys.executable, str(tools / 'video_frame.py'), str(d / f"run/videos/forward/{rec['episode_id']}.mp4"), str(frame),
                         '--step', '1'], capture_output=True, text=True)

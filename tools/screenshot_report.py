@@ -5,8 +5,8 @@
         --play level_separated:57 --step 12
 
 With --play METHOD:EPISODE (or --play first: the first video link of the episodes table) the episode's video is opened
-in the page's player and held at step --step, and the shot is of the player with the rows around it; without it, the
-top of the page. Its provenance goes beside it. Written to a temporary file and renamed, so a failed run leaves nothing
+in the page's player and held at step --step, and the shot is of the player with the rows around it (--top: from the top of the page, the player below);
+without it, the top of the page. Its provenance goes beside it. Written to a temporary file and renamed, so a failed run leaves nothing
 behind. Exit 2 with a message when no browser is installed (apt-get install chromium chromium-driver).
 """
 import argparse
@@ -38,7 +38,7 @@ def browser(width: int, height: int):
     return b                                         # the page's viewport is width x height, so is the shot
 
 
-def open_player(b, play: str, step: int) -> str:
+def open_player(b, play: str, step: int, top: bool = False) -> str:
     "Click the video link `play` names (METHOD:EPISODE, or 'first') and hold the player at `step`; the link's title."
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
@@ -57,7 +57,8 @@ def open_player(b, play: str, step: int) -> str:
     k = min(step, frames - 1)
     b.execute_script("var s = document.getElementById('player-seek'); s.value = arguments[0]; s.dispatchEvent(new Event('input'));", k)
     WebDriverWait(b, 30).until(lambda x: x.execute_script("var v = document.querySelector('#player video'); return !v.seeking && v.readyState >= 2"))
-    b.execute_script("document.getElementById('player-row').scrollIntoView({block: 'end'}); window.scrollBy(0, 16);")
+    if top: b.execute_script("window.scrollTo(0, 0);")                 # the page's head (the run folder) and the player below
+    else: b.execute_script("document.getElementById('player-row').scrollIntoView({block: 'end'}); window.scrollBy(0, 16);")
     time.sleep(0.5)
     return f"{title}, step {k}"
 
@@ -68,6 +69,7 @@ def main(argv=None) -> int:
     p.add_argument('--width', type=int, default=1280); p.add_argument('--height', type=int, default=1000)
     p.add_argument('--play', metavar='METHOD:EPISODE', help="open this episode's video in the player (or 'first')")
     p.add_argument('--step', type=int, default=0, help='the step the player is held at (default 0)')
+    p.add_argument('--top', action='store_true', help='with --play: shoot from the top of the page (make --height tall enough to hold the player)')
     p.add_argument('--profile', help="the profile whose run the page shows (recorded in the screenshot's provenance)")
     a = p.parse_args(argv)
     page, out = Path(a.page).resolve(), Path(a.out)
@@ -79,7 +81,7 @@ def main(argv=None) -> int:
         b = browser(a.width, a.height)
         try:
             b.get(page.as_uri())
-            if a.play: shown = 'the player open on ' + open_player(b, a.play, a.step)
+            if a.play: shown = 'the player open on ' + open_player(b, a.play, a.step, a.top) + (', from the top of the page' if a.top else '')
             if not b.save_screenshot(tmp) or os.path.getsize(tmp) == 0: print("chromium wrote no screenshot", file=sys.stderr); return 1
         finally:
             b.quit()
@@ -87,7 +89,7 @@ def main(argv=None) -> int:
     finally:
         if os.path.exists(tmp): os.unlink(tmp)
     from route2step.provenance import write_provenance
-    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height, 'play': a.play, 'step': a.step},
+    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height, 'play': a.play, 'step': a.step, 'top': a.top},
                      source='tools/screenshot_report.py', notes=f'headless Chromium screenshot of the run report page: {shown}')
     print(f"{out}: {shown}")
     return 0
