@@ -341,13 +341,13 @@ def build_parser() -> argparse.ArgumentParser:
                                     "and write one MP4 per episode: the egocentric frame, the top-down map with the reference path and the path "
                                     "so far, the active sub-instruction, Normal/Recovering, the action chunk and whether MIA re-planned, and the "
                                     "whole instruction. The title names the method, episode, outcome and NE. The profile is the one the "
-                                    "records' run folder names (its profile.json). Videos go to <run_dir>/videos/<method>/<episode>.mp4. "
+                                    "records' run folder names (its route2step-profile.json). Videos go to <run_dir>/videos/<method>/<episode>.mp4. "
                                     "Example: route2step video runs/embedded/eval/level_separated.jsonl --episode 57")
     vd.add_argument('records', metavar='RECORDS.jsonl', help="a records file written by route2step evaluate")
     vd.add_argument('--episode', nargs='+', metavar='ID', help='episode id(s) to replay')
     vd.add_argument('--which', choices=['failures', 'all'], help='instead of --episode: every failed episode, or all of them')
     vd.add_argument('--profile', help="the profile whose world and simulator the records were made in (default: the one their run "
-                                      "folder names in its profile.json, else the profile of configs/ whose run_dir holds them; "
+                                      "folder names in its route2step-profile.json, else the profile of configs/ whose run_dir holds them; "
                                       "a --profile that disagrees is used, with a warning)")
     vd.add_argument('--split', help="the split the records were evaluated on (default: the profile's evaluation split, or the "
                                     "folder name for eval/<split>/<method>.jsonl)")
@@ -468,7 +468,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError, IsADirectoryError, NotADirectoryError, KeyError, ImportError) as e:
+    except (ValueError, OSError, KeyError, ImportError) as e:      # bad input, a missing or unwritable file: named, no traceback
         print(f"route2step {args.command}: error: {e}", file=sys.stderr)
         return 2
 

@@ -175,33 +175,37 @@ def read_profile(name_or_path: str | os.PathLike, root: str | os.PathLike | None
     return cfg
 
 # %% ../nbs/09_layout.ipynb #1e5ed621
-RUN_PROFILE_NOTE = 'profile.json'
+RUN_PROFILE_NOTE = 'route2step-profile.json'
 
 @dataclass(frozen=True)
 class RunProfile:
-    "The profile a run folder was made with: its name, its file, the run folder, and how that was found (`source`)."
+    """The profile a run folder was made with: its name, its file, the run folder, how that was found (`source`), the other
+    world it was evaluated on (`world`, for `<run_dir>/worlds/<name>/`), and whether the profile file changed since."""
     name: str
     path: Path | None
     run: Path
     source: str
+    world: Path | None = None
+    changed: bool = False
 
 def _sha256(p: Path) -> str:
     import hashlib
     return hashlib.sha256(p.read_bytes()).hexdigest()
 
-def note_run_profile(root, cfg: dict) -> Path:
-    "Write `<run_dir>/profile.json` naming the profile `cfg` of this run (see above); its path."
+def note_run_profile(root, cfg: dict, *, world=None, run=None) -> Path:
+    """Write `<run_dir>/route2step-profile.json` naming the profile `cfg` of this run (see above); its path. With `world`
+    (another generated world) the note goes to that evaluation's run folder `run` and names the world too."""
     import json
     from route2step.core import atomic_write
     L = run_layout(root, cfg)
     src = Path(cfg['_path']) if cfg.get('_path') else None
     note = {'profile': cfg['profile'], 'path': shown(src.resolve(), Path(root).resolve()) if src else None,
             'sha256': _sha256(src) if src and src.is_file() else None}
-    out = L.run / RUN_PROFILE_NOTE
+    if world is not None: note['world'] = shown(Path(world).resolve(), Path(root).resolve())
+    out = Path(run or L.run) / RUN_PROFILE_NOTE
     try:
         if json.loads(out.read_text()) == note: return out
     except (OSError, ValueError): pass
-    L.run.mkdir(parents=True, exist_ok=True)
     with atomic_write(out) as f: json.dump(note, f, indent=1)
     return out
 
@@ -217,7 +221,9 @@ def records_profile(root, path) -> RunProfile | None:
             if not isinstance(n, dict) or not isinstance(n.get('profile'), str):
                 raise ValueError(f"{note}: field 'profile' must name the run's profile")
             f = under(root, n['path']) if n.get('path') else None
-            return RunProfile(n['profile'], f if f and f.is_file() else None, d, shown(note, root))
+            f = f if f and f.is_file() else None
+            return RunProfile(n['profile'], f, d, shown(note, root), under(root, n['world']) if n.get('world') else None,
+                              bool(f and n.get('sha256') and _sha256(f) != n['sha256']))
         if d == root or d.parent == d: break
     found = []
     try: names = available_profiles(root)

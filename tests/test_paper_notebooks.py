@@ -528,9 +528,9 @@ def test_reproduce_writes_the_run_report_and_episode_videos(smoke_run, tmp_path)
     for e in sp.episodes:
         if e.episode_id in ids: assert f'title="{escape(e.instruction_text)}">{escape(e.instruction_text)}</td>' in text, e.episode_id
     # the run folder names its profile, so `route2step video` on its records needs no --profile (it was: embedded)
-    assert json.loads((run / 'profile.json').read_text())['profile'] == 'smoke'
+    assert json.loads((run / "route2step-profile.json").read_text())['profile'] == 'smoke'
     eid = sorted(ids)[0]
     r = subprocess.run([EXE, 'video', 'runs/smoke/eval/unified.jsonl', '--episode', eid, '--out', str(tmp_path)], cwd=REPO,
                        capture_output=True, text=True, env=ENV)
     assert r.returncode == 0, r.stderr
-    assert 'video: profile smoke (from runs/smoke/profile.json)' in r.stderr and (tmp_path / f'{eid}.mp4').is_file()
+    assert 'video: profile smoke (from runs/smoke/route2step-profile.json)' in r.stderr and (tmp_path / f'{eid}.mp4').is_file()

@@ -72,7 +72,7 @@ def test_video_of_one_episode(smoke_run):
 
 
 def test_video_reads_the_profile_from_the_run_folder(smoke_run, tmp_path):
-    "Without --profile the records' run folder names it (profile.json, written by the stages); a --profile that disagrees is said."
+    "Without --profile the records' run folder names it (route2step-profile.json, written by the stages); a --profile that disagrees is said."
     d, prof = smoke_run
     rec = read_records(d / 'run/eval/gt.jsonl')[0]
     args = ('video', str(d / 'run/eval/gt.jsonl'), '--episode', rec['episode_id'], '--split', 'val_unseen')
@@ -297,3 +297,17 @@ def test_the_figure_tools_shoot_the_open_player_and_one_frame(smoke_run, report,
                         '--step', '1'], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert Image.open(frame).size == frame_size(rec['instruction']) and f"frame 1 of {len(rec['positions'])}" in r.stdout
+
+
+def test_records_of_another_world_are_read_in_their_world(smoke_run, tmp_path):
+    "`evaluate --world DIR` notes the world in <run_dir>/worlds/<name>/: its records are replayed in that world, not the profile's."
+    from route2step.pipeline.stages import records_run_profile
+    from route2step.layout import run_layout
+    d, prof = smoke_run
+    build_world(tmp_path / 'w7', 'smoke', seed=7, progress=False)
+    cfg = load_profile(prof)
+    run = d / 'run/worlds/w7'
+    note_run_profile(Path.cwd(), cfg); note_run_profile(Path.cwd(), cfg, world=tmp_path / 'w7', run=run)
+    got = records_run_profile(Path.cwd(), run / 'eval/unified.jsonl')
+    assert Path(got['world']['out']) == (tmp_path / 'w7').resolve() and run_layout(Path.cwd(), got).run == run
+    assert records_run_profile(Path.cwd(), d / 'run/eval/gt.jsonl')['world']['out'] == str(d / 'world')   # the profile's own run: its world

@@ -42,13 +42,12 @@ def open_player(b, play: str, step: int, top: bool = False) -> str:
     "Click the video link `play` names (METHOD:EPISODE, or 'first') and hold the player at `step`; the link's title."
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
-    if play == 'first': sel = '#episodes a.vid'
-    else:
+    links = b.find_elements(By.CSS_SELECTOR, '#episodes a.vid')
+    if play != 'first':
         method, sep, episode = play.partition(':')
         if not sep: raise SystemExit(f"--play must be METHOD:EPISODE or first, got {play!r}")
-        sel = f'#episodes tr[data-method="{method}"] a.vid[data-title="{method} · episode {episode}"]'
-    links = b.find_elements(By.CSS_SELECTOR, sel)
-    if not links: raise SystemExit(f"--play {play}: the page has no such video link ({sel})")
+        links = [a for a in links if a.get_attribute('data-title') == f"{method} · episode {episode}"]   # compared, not put in a selector
+    if not links: raise SystemExit(f"--play {play}: the episodes table has no such video link")
     a = links[0]; title = a.get_attribute('data-title')
     b.execute_script("arguments[0].scrollIntoView({block: 'center'});", a); a.click()
     WebDriverWait(b, 30).until(lambda x: x.execute_script("return document.querySelector('#player video').readyState") >= 2)

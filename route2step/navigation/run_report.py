@@ -62,7 +62,9 @@ def _scored(r: dict) -> bool:
     return _number(r.get('SR')) and not math.isnan(r['SR']) and not r.get('excluded')
 
 def _rel(target: Path, page_dir: Path) -> str:
-    return Path(os.path.relpath(target, page_dir)).as_posix()
+    "`target`'s link from a page in `page_dir`: relative, percent-encoded (a '#', '?' or '%' in a folder name stays a name)."
+    from urllib.parse import quote
+    return quote(Path(os.path.relpath(target, page_dir)).as_posix(), safe='/')
 
 def _video(run_dir: Path, method: str, eid, page_dir: Path) -> dict | None:
     "The episode's video: its link from the page, and its frames and fps from the JSON beside it (when there)."
@@ -183,7 +185,7 @@ function filter(){closePlayer();var m=fm.value,o=fo.value,q=ft.value.trim().toLo
 var ps=document.getElementById('pair');
 function pair(){closePlayer();Array.prototype.forEach.call(document.querySelectorAll('section.pair'),function(s){s.hidden=s.id!==ps.value;});}
 if(ps){ps.addEventListener('change',pair);pair();}
-function frameNow(){return Math.min(frames-1,Math.max(0,Math.floor(pv.currentTime*fps+1e-6)));}
+function frameNow(){return Math.max(0,Math.min(frames-1,Math.floor((pv.currentTime||0)*fps+1e-6)));}
 function show(){var k=frameNow();seek.value=k;pf.textContent='step '+k+' / '+Math.max(0,frames-1);pp.textContent=pv.paused?'play':'pause';}
 function go(k){pv.pause();k=Math.min(frames-1,Math.max(0,k));pv.currentTime=(k+0.5)/fps;seek.value=k;show();}
 document.addEventListener('click',function(e){var a=e.target.closest?e.target.closest('a.vid'):null;if(!a)return;
@@ -196,7 +198,7 @@ document.addEventListener('click',function(e){var a=e.target.closest?e.target.cl
   if(ins){var b=document.createElement('b');b.textContent='Instruction: ';pi.appendChild(b);pi.appendChild(document.createTextNode(ins));}
   pi.hidden=!ins;pl.hidden=false;pv.src=a.getAttribute('href');pv.playbackRate=parseFloat(rate.value);seek.max=Math.max(0,frames-1);show();
   var p=pv.play();if(p&&p.catch)p.catch(function(){});});
-pv.addEventListener('loadedmetadata',function(){if(!frames)frames=Math.max(1,Math.round(pv.duration*fps));seek.max=frames-1;show();});
+pv.addEventListener('loadedmetadata',function(){if(!frames&&isFinite(pv.duration))frames=Math.max(1,Math.round(pv.duration*fps));seek.max=Math.max(0,frames-1);show();});
 ['timeupdate','play','pause','seeked'].forEach(function(ev){pv.addEventListener(ev,show);});
 pp.addEventListener('click',function(){if(pv.paused){if(frameNow()>=frames-1)pv.currentTime=0;pv.play();}else pv.pause();});
 document.getElementById('player-back').addEventListener('click',function(){go(frameNow()-1);});
@@ -302,7 +304,7 @@ def _shown_run(run_dir: Path) -> str:
     return r.relative_to(root).as_posix() if root and r.is_relative_to(root) else str(r)
 
 def report_html(run_dir, page_dir, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
-                title: str | None = None, instructions: dict | None = None) -> str:
+                title: str | None = None, instructions: dict | None = None, run_label: str | None = None) -> str:
     "The report page of a run folder for a page that lives in `page_dir` (its links are relative to it; see above)."
     run_dir = Path(run_dir)
     runs = run_records(run_dir, methods)
@@ -316,7 +318,7 @@ def report_html(run_dir, page_dir, *, methods: Sequence[str] | None = None, pair
         combos = [pair] + [c for c in combos if set(c) != set(pair)]
     pairs = [paired_rows(a, b, runs, run_dir, page_dir, instructions) for a, b in combos]
     return render_report(method_summary(runs, rows), rows, pairs, title=title or f"route2step run report: {run_dir.name}",
-                         run=_shown_run(run_dir))
+                         run=run_label or _shown_run(run_dir))
 
 def write_report(run_dir, out=None, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
                  title: str | None = None, instructions: dict | None = None) -> Path:
@@ -347,6 +349,7 @@ class _Links(HTMLParser):
 
 def check_page(path) -> list[str]:
     "Problems of an HTML page: unbalanced tags, and links (href/src) that resolve to no file or no id of the page."
+    from urllib.parse import unquote
     p = Path(path)
     parser = _Links(); parser.feed(p.read_text(encoding='utf-8')); parser.close()
     problems = list(parser.errors) + [f"<{t}> opened at line {pos[0]} is never closed" for t, pos in parser.stack]
@@ -354,33 +357,43 @@ def check_page(path) -> list[str]:
         if link.startswith('#'):
             if link[1:] not in parser.ids: problems.append(f"{link}: no element with that id")
         elif '://' in link or link.startswith(('data:', 'mailto:')): problems.append(f"{link}: an external resource (the page must be self-contained)")
-        elif not (p.parent / link.split('#')[0]).is_file(): problems.append(f"{link}: no such file")
+        elif not (p.parent / unquote(link.split('#')[0])).is_file(): problems.append(f"{link}: no such file")
     return problems
 
 # %% ../../nbs/49_run_report.ipynb #2896cd1a
 BUNDLE_MARK = '.route2step-report'
 
 def _linked_files(text: str) -> list[str]:
+    "The files a page links (decoded paths, each once)."
+    from urllib.parse import unquote
     parser = _Links(); parser.feed(text); parser.close()
-    return [l for l in dict.fromkeys(parser.links) if not l.startswith('#')]
+    return [unquote(l.split('#')[0]) for l in dict.fromkeys(parser.links) if not l.startswith('#')]
 
-def _bundle_folder(run_dir: Path, dest: Path, text: str) -> None:
+def _bundle_folder(run_dir: Path, dest: Path, text: str, run_label: str) -> None:
     "Write the page `text` and every file it links (relative to `run_dir`) into the new folder `dest`."
     import json, shutil
     dest.mkdir(parents=True)
     for link in _linked_files(text):
         src, to = run_dir / link, dest / link
-        if not src.resolve().is_relative_to(run_dir.resolve()) or not src.is_file():
-            raise FileNotFoundError(f"{run_dir}: the page links {link}, which is not a file of the run folder")
+        if Path(link).is_absolute() or '..' in Path(link).parts or not src.is_file():   # judged by the link: videos/ may be a symlink
+            raise FileNotFoundError(f"{run_dir}: the page links {link}, which is not a file inside the run folder")
         to.parent.mkdir(parents=True, exist_ok=True); shutil.copyfile(src, to)
     (dest / 'index.html').write_text(text, encoding='utf-8')
-    (dest / BUNDLE_MARK).write_text(json.dumps({'run': _shown_run(run_dir), 'files': 1 + len(_linked_files(text))}) + '\n')
+    (dest / BUNDLE_MARK).write_text(json.dumps({'run': run_label, 'files': 1 + len(_linked_files(text))}) + '\n')
+
+def _zip_is_bundle(z: Path) -> bool:
+    import zipfile
+    try:
+        with zipfile.ZipFile(z) as f: return f'{z.stem}/{BUNDLE_MARK}' in f.namelist()
+    except (OSError, zipfile.BadZipFile): return False
 
 def check_bundle_dest(dest) -> Path:
-    "`dest` as a bundle's place: a new or empty folder, an earlier bundle, or a `.zip` path that is not a folder; else an error naming it."
+    "`dest` as a bundle's place: a new or empty folder, an earlier bundle, or a new `.zip` path (or an earlier zip bundle); else an error naming it."
     dest = Path(dest)
     if dest.suffix.lower() == '.zip':
         if dest.is_dir(): raise IsADirectoryError(f"{dest}: a folder; a zip bundle needs a file path")
+        if dest.exists() and not _zip_is_bundle(dest):
+            raise FileExistsError(f"{dest}: exists and is not a report bundle (no {dest.stem}/{BUNDLE_MARK} inside); give a new path")
     elif dest.exists() and (not dest.is_dir() or (any(dest.iterdir()) and not (dest / BUNDLE_MARK).exists())):
         raise FileExistsError(f"{dest}: exists and is not a report bundle (no {BUNDLE_MARK}); give a new or empty folder, or a .zip path")
     return dest
@@ -391,23 +404,31 @@ def write_bundle(run_dir, dest, *, methods: Sequence[str] | None = None, pair: S
     zip file when `dest` ends in `.zip`; returns `dest`."""
     import shutil, zipfile
     run_dir, dest = Path(run_dir), Path(dest)
-    text = report_html(run_dir, run_dir, methods=methods, pair=pair, title=title, instructions=instructions)   # links: videos/<method>/...
+    shown = _shown_run(run_dir)
+    label = shown if not Path(shown).is_absolute() else run_dir.name        # a page sent on names no home folder
+    text = report_html(run_dir, run_dir, methods=methods, pair=pair, title=title, instructions=instructions, run_label=label)   # links: videos/...
     is_zip = check_bundle_dest(dest).suffix.lower() == '.zip'
     dest.parent.mkdir(parents=True, exist_ok=True)
     tmp = dest.with_name(f".{dest.name}.{os.getpid()}.tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     try:
-        _bundle_folder(run_dir, tmp / 'b' if is_zip else tmp, text)
+        _bundle_folder(run_dir, tmp / 'b' if is_zip else tmp, text, label)
         if is_zip:
             z = tmp / 'bundle.zip'
             with zipfile.ZipFile(z, 'w', zipfile.ZIP_STORED) as f:          # MP4s do not compress
                 for q in sorted((tmp / 'b').rglob('*')):
                     if q.is_file(): f.write(q, (Path(dest.stem) / q.relative_to(tmp / 'b')).as_posix())
             os.chmod(z, 0o644); os.replace(z, dest); shutil.rmtree(tmp)
-        else:
+        elif dest.is_dir() and not any(dest.iterdir()):          # an empty folder (the working folder, a mount point): filled in place
+            for q in tmp.iterdir(): os.replace(q, dest / q.name)
+            tmp.rmdir()
+        else:                                                    # an earlier bundle: the new one takes its place, the old is kept on failure
             old = dest.with_name(f".{dest.name}.{os.getpid()}.old")
             if dest.exists(): os.replace(dest, old)
-            os.replace(tmp, dest)
+            try: os.replace(tmp, dest)
+            except BaseException:
+                if old.exists(): os.replace(old, dest)
+                raise
             shutil.rmtree(old, ignore_errors=True)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -454,6 +475,9 @@ def profile_instructions(root, cfg: dict) -> dict[str, str]:
     "Episode id → instruction of the profile's evaluation split (for records written before records carried it); {} where the split is not here."
     from route2step.alignment.sources import load_profile_split
     from route2step.navigation.variants import variant_settings
-    try: sp = load_profile_split(root, cfg, variant_settings(cfg)['eval_split'])
-    except (FileNotFoundError, ValueError): return {}
+    split = variant_settings(cfg)['eval_split']
+    try: sp = load_profile_split(root, cfg, split)
+    except (OSError, ValueError, KeyError, EOFError) as e:
+        print(f"report: no instructions from the {split} split of profile {cfg['profile']} ({type(e).__name__}: {e})", flush=True)
+        return {}
     return {e.episode_id: e.instruction_text for e in sp.episodes}

@@ -208,9 +208,17 @@ def _fit(ego, size) -> np.ndarray:
 def _text_width(text: str, size: int) -> float:
     return _font(size).getlength(text)
 
+def _pieces(word: str, size: int, width: int) -> list[str]:
+    "`word` cut into pieces no wider than `width` pixels (a word wider than a line: a URL, a run of characters)."
+    out, cur = [], ''
+    for ch in word:
+        if cur and _text_width(cur + ch, size) > width: out.append(cur); cur = ch
+        else: cur += ch
+    return out + [cur] if cur else out
+
 def _wrap(text: str, size: int, width: int, lines: int | None = None) -> list[str]:
-    "`text`'s words in lines no wider than `width` pixels; at most `lines` of them (the last then ends in ' ...')."
-    words, out, cur = text.split(), [], ''
+    "`text`'s words in lines no wider than `width` pixels (a longer word cut); at most `lines` of them (the last then ends in ' ...')."
+    words, out, cur = [p for w in text.split() for p in _pieces(w, size, width)], [], ''
     for w in words:
         nxt = f"{cur} {w}".strip()
         if _text_width(nxt, size) <= width or not cur: cur = nxt
@@ -222,16 +230,20 @@ def _wrap(text: str, size: int, width: int, lines: int | None = None) -> list[st
 def _norm(w: str) -> str:
     return re.sub(r'\W+', '', w.lower())
 
-def active_span(instruction: str, sub_instruction: str | None) -> range:
+def active_span(instruction: str, sub_instruction: str | None, after: int = 0) -> range:
     """The word positions of `instruction` (its blank-separated words) that the active sub-instruction is: where its
-    words occur in order, compared without case and punctuation; empty when it is not part of the instruction (a
-    generated sub-instruction, a Recovering one, [STOP])."""
-    words, sub = [_norm(w) for w in instruction.split()], [_norm(w) for w in (sub_instruction or '').split()]
-    sub = [w for w in sub if w]
+    words occur in order, compared without case and punctuation (a word of punctuation alone, such as '-', is skipped
+    on both sides); the first such place at or after word `after` (the route is followed in order, and R2R repeats
+    phrases such as 'turn left'), else the first; empty when it is not part of the instruction (a generated
+    sub-instruction, a Recovering one, [STOP])."""
+    keep = [(i, n) for i, n in enumerate(_norm(w) for w in instruction.split()) if n]
+    sub = [n for n in (_norm(w) for w in (sub_instruction or '').split()) if n]
     if not sub: return range(0)
-    for i in range(len(words) - len(sub) + 1):
-        if words[i:i + len(sub)] == sub: return range(i, i + len(sub))
-    return range(0)
+    words = [n for _, n in keep]
+    hits = [k for k in range(len(words) - len(sub) + 1) if words[k:k + len(sub)] == sub]
+    if not hits: return range(0)
+    k = next((k for k in hits if keep[k][0] >= after), hits[0])
+    return range(keep[k][0], keep[k + len(sub) - 1][0] + 1)
 
 @dataclass(frozen=True)
 class DrawnText:
@@ -249,6 +261,7 @@ class FrameLayout:
     size: tuple[int, int]
     boxes: tuple
     texts: tuple[DrawnText, ...]
+    span: range = range(0)                # the instruction's words drawn as the active sub-instruction
 
     def text_of(self, role: str) -> str:
         "The words drawn with `role`, in order, joined by single spaces."
@@ -264,8 +277,8 @@ def frame_size(instruction: str | None = None) -> tuple[int, int]:
     h = FRAME_SIZE[1] + (18 + n * LINE_H + 6 if n else 0)
     return FRAME_SIZE[0], -(-h // 16) * 16
 
-def frame_layout(title: str, info: dict, *, instruction: str | None = None, n_steps: int | None = None) -> FrameLayout:
-    "What a frame draws besides the two panels (see above): boxes and strings with their places."
+def frame_layout(title: str, info: dict, *, instruction: str | None = None, n_steps: int | None = None, after: int = 0) -> FrameLayout:
+    "What a frame draws besides the two panels (see above): boxes and strings with their places; `after` as `active_span`'s."
     W, H = frame_size(instruction)
     boxes, texts = [], []
     def text(x, y, s, size, fill, role): texts.append(DrawnText(x, y, drawable(s), size, fill, role))
@@ -289,13 +302,14 @@ def frame_layout(title: str, info: dict, *, instruction: str | None = None, n_st
             text(11, y, state, 12, (255, 255, 255), 'state'); x0 = 24 + tw
         for i, line in enumerate(_wrap(drawable(info.get('sub_instruction') or PLACEHOLDER), 12, W - x0 - 8, 3)):
             text(x0, y + 17 * i, line, 12, (255, 255, 255), 'sub_instruction')
-        if instruction and state != RECOVERING: span = active_span(instruction, info.get('sub_instruction'))
+        if instruction and state != RECOVERING: span = active_span(instruction, info.get('sub_instruction'), after)
     lines = instruction_lines(instruction)
     if lines:
         y = FRAME_SIZE[1] + 2
         boxes.append(((0, FRAME_SIZE[1], W, H), (32, 32, 32)))
-        text(8, y, 'instruction (the active sub-instruction in yellow where it is part of it)' if span else 'instruction', 10,
-             (150, 150, 150), 'instruction_label')
+        label = 'instruction (the active sub-instruction in yellow where it is part of it)' if span else 'instruction'
+        if MISSING_GLYPH in drawable(instruction) and MISSING_GLYPH not in instruction: label += "; '?': characters the font lacks"
+        text(8, y, label, 10, (150, 150, 150), 'instruction_label')
         k, y = 0, y + 16
         for line in lines:
             x = 8
@@ -303,13 +317,13 @@ def frame_layout(title: str, info: dict, *, instruction: str | None = None, n_st
                 text(x, y, w, 11, (255, 214, 0) if k in span else (230, 230, 230), 'instruction')
                 x += _text_width(w + ' ', 11); k += 1
             y += LINE_H
-    return FrameLayout((W, H), tuple(boxes), tuple(texts))
+    return FrameLayout((W, H), tuple(boxes), tuple(texts), span)
 
 def compose_frame(ego, topdown: np.ndarray, title: str, info: dict, *, instruction: str | None = None,
-                  n_steps: int | None = None) -> np.ndarray:
-    "One video frame (`frame_size(instruction)`) from the egocentric view, the drawn map, the title, `frame_interface`'s entry and the instruction."
+                  n_steps: int | None = None, layout: FrameLayout | None = None) -> np.ndarray:
+    "One video frame (`frame_size(instruction)`) from the egocentric view, the drawn map, the title, `frame_interface`'s entry and the instruction (or its `layout`)."
     from PIL import Image, ImageDraw
-    L = frame_layout(title, info, instruction=instruction, n_steps=n_steps)
+    L = layout or frame_layout(title, info, instruction=instruction, n_steps=n_steps)
     img = Image.new('RGB', L.size, (18, 18, 18)); d = ImageDraw.Draw(img)
     img.paste(Image.fromarray(_fit(ego, PANEL)), (0, TITLE_H))
     img.paste(Image.fromarray(_fit(topdown, PANEL)), (PANEL[0], TITLE_H))
@@ -372,8 +386,11 @@ def episode_video(env, episode, record: dict, path, *, method: str = '', fps: fl
     m = TopDownMap(getattr(env, 'grid', None), positions=P, reference=episode.reference_path, start=P[0], goal=episode.goal_position, size=PANEL)
     n_steps = len(P) - 1
     def frames():
+        after = 0                                              # the highlighted sub-instruction moves forward along the instruction
         for t, ego in enumerate(_chain(first, frames_in)):
-            yield compose_frame(ego, m.draw(P[:t + 1], steps[:t], H[t]), title, fi[t], instruction=episode.instruction_text, n_steps=n_steps)
+            L = frame_layout(title, fi[t], instruction=episode.instruction_text, n_steps=n_steps, after=after)
+            if L.span: after = L.span.start
+            yield compose_frame(ego, m.draw(P[:t + 1], steps[:t], H[t]), title, fi[t], layout=L)
     n = write_video(frames(), path, fps=fps)
     W, Hh = frame_size(episode.instruction_text)
     return {'path': Path(path), 'frames': n, 'width': W, 'height': Hh}

@@ -285,7 +285,8 @@ def run_evaluate(root, cfg: Profile, *, variants: Sequence[str] | None = None, s
     cfg = as_profile(cfg)
     note_run_profile(root, cfg)                           # the run folder says which profile made its records
     if world is not None:
-        cfg = profile_on_world(root, cfg, world)
+        base, cfg = cfg, profile_on_world(root, cfg, world)
+        note_run_profile(root, base, world=world, run=run_layout(root, cfg).run)
         print(f"evaluating on the world {world}: records in {run_layout(root, cfg).eval}", flush=True)
     from route2step.navigation.variants import evaluate_variant, variant_settings, records_path, submission_path
     from route2step.metrics import aggregate
@@ -335,10 +336,15 @@ def records_run_profile(root, records, profile: str | None = None, *, command: s
     found = records_profile(root, records)
     if profile is None:
         if found is None:
-            raise ValueError(f"{records}: cannot tell which profile made these records (no profile.json in a folder above it, and no "
-                             f"profile in configs/ has its run folder there); pass --profile")
-        print(f"{command}: profile {found.name} (from {found.source})", file=sys.stderr, flush=True)
-        return load_profile(found.path or found.name, root)
+            raise ValueError(f"{records}: cannot tell which profile made these records (no route2step-profile.json in a folder above it, "
+                             f"and no profile in configs/ has its run folder there); pass --profile")
+        on = f" on the world {shown(found.world, Path(root).resolve())}" if found.world else ''
+        print(f"{command}: profile {found.name}{on} (from {found.source})", file=sys.stderr, flush=True)
+        if found.changed:
+            print(f"{command}: warning: {shown(found.path, Path(root).resolve())} changed since the run (its SHA-256 differs from "
+                  f"{found.source}'s); replays may leave the recorded path", file=sys.stderr, flush=True)
+        cfg = load_profile(found.path or found.name, root)
+        return profile_on_world(root, cfg, found.world) if found.world else cfg
     cfg = load_profile(profile, root)
     run = run_layout(root, cfg).run.resolve()
     if not records.resolve().is_relative_to(run):
