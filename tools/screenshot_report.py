@@ -2,7 +2,7 @@
 """A PNG screenshot of a run report page, taken in headless Chromium (Debian's `chromium` and `chromium-driver`, driven by selenium).
 
     python tools/screenshot_report.py runs/embedded/report/index.html results/figures/run_report.png --profile embedded \\
-        --play level_separated:57 --step 12
+        --play level_separated:1 --step 40 --table paired --top --height 1350
 
 With --play METHOD:EPISODE (or --play first: the first video link of the episodes table) the episode's video is opened
 in the page's player and held at step --step, and the shot is of the player with the rows around it (--top: from the top of the page, the player below);
@@ -38,16 +38,19 @@ def browser(width: int, height: int):
     return b                                         # the page's viewport is width x height, so is the shot
 
 
-def open_player(b, play: str, step: int, top: bool = False) -> str:
-    "Click the video link `play` names (METHOD:EPISODE, or 'first') and hold the player at `step`; the link's title."
+TABLES = {'episodes': '#episodes a.vid', 'paired': 'section.pair:not([hidden]) a.vid'}
+
+
+def open_player(b, play: str, step: int, top: bool = False, table: str = 'episodes') -> str:
+    "Click the video link `play` names (METHOD:EPISODE, or 'first') in `table` and hold the player at `step`; the link's title."
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import WebDriverWait
-    links = b.find_elements(By.CSS_SELECTOR, '#episodes a.vid')
+    links = b.find_elements(By.CSS_SELECTOR, TABLES[table])
     if play != 'first':
         method, sep, episode = play.partition(':')
         if not sep: raise SystemExit(f"--play must be METHOD:EPISODE or first, got {play!r}")
         links = [a for a in links if a.get_attribute('data-title') == f"{method} · episode {episode}"]   # compared, not put in a selector
-    if not links: raise SystemExit(f"--play {play}: the episodes table has no such video link")
+    if not links: raise SystemExit(f"--play {play}: the {table} table has no such video link")
     a = links[0]; title = a.get_attribute('data-title')
     b.execute_script("arguments[0].scrollIntoView({block: 'center'});", a); a.click()
     WebDriverWait(b, 30).until(lambda x: x.execute_script("return document.querySelector('#player video').readyState") >= 2)
@@ -68,6 +71,8 @@ def main(argv=None) -> int:
     p.add_argument('--width', type=int, default=1280); p.add_argument('--height', type=int, default=1000)
     p.add_argument('--play', metavar='METHOD:EPISODE', help="open this episode's video in the player (or 'first')")
     p.add_argument('--step', type=int, default=0, help='the step the player is held at (default 0)')
+    p.add_argument('--table', choices=sorted(TABLES), default='episodes',
+                   help="the table whose link --play clicks: episodes (default) or paired (the paired comparison shown first, near the top)")
     p.add_argument('--top', action='store_true', help='with --play: shoot from the top of the page (make --height tall enough to hold the player)')
     p.add_argument('--profile', help="the profile whose run the page shows (recorded in the screenshot's provenance)")
     a = p.parse_args(argv)
@@ -80,7 +85,7 @@ def main(argv=None) -> int:
         b = browser(a.width, a.height)
         try:
             b.get(page.as_uri())
-            if a.play: shown = 'the player open on ' + open_player(b, a.play, a.step, a.top) + (', from the top of the page' if a.top else '')
+            if a.play: shown = 'the player open on ' + open_player(b, a.play, a.step, a.top, a.table) + (', from the top of the page' if a.top else '')
             if not b.save_screenshot(tmp) or os.path.getsize(tmp) == 0: print("chromium wrote no screenshot", file=sys.stderr); return 1
         finally:
             b.quit()
@@ -88,7 +93,7 @@ def main(argv=None) -> int:
     finally:
         if os.path.exists(tmp): os.unlink(tmp)
     from route2step.provenance import write_provenance
-    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height, 'play': a.play, 'step': a.step, 'top': a.top},
+    write_provenance([out], profile=a.profile, inputs=[page], parameters={'width': a.width, 'height': a.height, 'play': a.play, 'step': a.step, 'top': a.top, 'table': a.table},
                      source='tools/screenshot_report.py', notes=f'headless Chromium screenshot of the run report page: {shown}')
     print(f"{out}: {shown}")
     return 0
