@@ -8,7 +8,6 @@ import json
 import os
 import re
 import zipfile
-import shutil
 import subprocess
 import sys
 from functools import partial
@@ -154,23 +153,11 @@ def test_a_bundle_opens_anywhere_with_every_link_resolving(smoke_run, report, tm
 
 
 def _browser():
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        pytest.skip("selenium is not installed (it is in route2step[dev]; run `make venv`)")
-    exe = next((shutil.which(n) for n in ('chromium', 'chromium-browser', 'google-chrome') if shutil.which(n)), None)
-    drv = shutil.which('chromedriver')
-    if not exe or not drv:
-        pytest.skip("no headless browser here: install Debian's chromium and chromium-driver "
-                    "(apt-get install chromium chromium-driver; .ci/run does) to run the report's browser test")
-    o = webdriver.ChromeOptions()
-    o.binary_location = exe
-    for a in ('--headless=new', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--window-size=1280,1000',
-              '--autoplay-policy=no-user-gesture-required'):
-        o.add_argument(a)
-    o.set_capability('goog:loggingPrefs', {'browser': 'ALL'})
-    return webdriver.Chrome(options=o, service=Service(drv))
+    "The report's headless Chromium (run_report.headless_chromium); skipped, saying what to install, where there is none."
+    from route2step.navigation.run_report import headless_chromium
+    try: return headless_chromium(1280, 1000)
+    except ImportError as e: pytest.skip(f"{e} (run `make venv`)")
+    except FileNotFoundError as e: pytest.skip(f"{e}; .ci/run installs them")
 
 
 def _overlap(a, b) -> bool:

@@ -11,7 +11,6 @@ behind. Exit 2 with a message when no browser is installed (apt-get install chro
 """
 import argparse
 import os
-import shutil
 import sys
 import tempfile
 import time
@@ -19,23 +18,10 @@ from pathlib import Path
 
 
 def browser(width: int, height: int):
-    "A headless Chromium of the given window size, or SystemExit(2) naming what to install."
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError:
-        raise SystemExit("selenium is not installed: pip install -e '.[dev]' in the route2step repository") from None
-    exe = next((shutil.which(n) for n in ('chromium', 'chromium-browser', 'google-chrome') if shutil.which(n)), None)
-    drv = shutil.which('chromedriver')
-    if not exe or not drv: raise SystemExit("no headless browser: apt-get install chromium chromium-driver")
-    o = webdriver.ChromeOptions()
-    o.binary_location = exe
-    for arg in ('--headless=new', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--hide-scrollbars',
-                '--force-device-scale-factor=1', f'--window-size={width},{height}', '--autoplay-policy=no-user-gesture-required'):
-        o.add_argument(arg)
-    b = webdriver.Chrome(options=o, service=Service(drv))
-    b.execute_cdp_cmd('Emulation.setDeviceMetricsOverride', {'width': width, 'height': height, 'deviceScaleFactor': 1, 'mobile': False})
-    return b                                         # the page's viewport is width x height, so is the shot
+    "The report's headless Chromium (route2step.navigation.run_report.headless_chromium), or SystemExit(2) naming what to install."
+    from route2step.navigation.run_report import headless_chromium
+    try: return headless_chromium(width, height)
+    except (ImportError, FileNotFoundError) as e: raise SystemExit(str(e)) from None
 
 
 TABLES = {'episodes': '#episodes a.vid', 'paired': 'section.pair:not([hidden]) a.vid'}

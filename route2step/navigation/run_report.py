@@ -18,7 +18,7 @@ from .video import video_name, imageio_module
 # %% auto #0
 __all__ = ['REPORT_METRICS', 'BUNDLE_MARK', 'MAIN_RESULTS_METHODS', 'records_folder', 'check_records', 'run_records',
            'episode_rows', 'method_summary', 'paired_rows', 'render_report', 'report_html', 'write_report',
-           'check_page', 'check_bundle_dest', 'write_bundle', 'report_settings', 'profile_report',
+           'check_page', 'headless_chromium', 'check_bundle_dest', 'write_bundle', 'report_settings', 'profile_report',
            'profile_instructions']
 
 # %% ../../nbs/49_run_report.ipynb #cd400155
@@ -300,8 +300,9 @@ def render_report(summary: Sequence[dict], rows: Sequence[dict], pairs: Sequence
 def _shown_run(run_dir: Path) -> str:
     "The run folder as the page shows it: relative to the repository that holds it, else as it is."
     from route2step.provenance import find_repo_root
+    from route2step.layout import shown
     r, root = Path(run_dir).resolve(), find_repo_root(run_dir)
-    return r.relative_to(root).as_posix() if root and r.is_relative_to(root) else str(r)
+    return shown(r, root) if root else str(r)
 
 def report_html(run_dir, page_dir, *, methods: Sequence[str] | None = None, pair: Sequence[str] | None = None,
                 title: str | None = None, instructions: dict | None = None, run_label: str | None = None) -> str:
@@ -359,6 +360,29 @@ def check_page(path) -> list[str]:
         elif '://' in link or link.startswith(('data:', 'mailto:')): problems.append(f"{link}: an external resource (the page must be self-contained)")
         elif not (p.parent / unquote(link.split('#')[0])).is_file(): problems.append(f"{link}: no such file")
     return problems
+
+# %% ../../nbs/49_run_report.ipynb #1befd7e4
+def headless_chromium(width: int = 1280, height: int = 1000):
+    "A selenium driver of headless Chromium with a `width` × `height` viewport; an ImportError or FileNotFoundError naming what to install."
+    import shutil
+    try:
+        from selenium import webdriver
+        from selenium.webdriver.chrome.service import Service
+    except ImportError:
+        raise ImportError("the report's browser needs selenium: pip install -e '.[dev]' in the route2step repository") from None
+    exe = next((shutil.which(n) for n in ('chromium', 'chromium-browser', 'google-chrome') if shutil.which(n)), None)
+    drv = shutil.which('chromedriver')
+    if not exe or not drv:
+        raise FileNotFoundError("no headless browser here: install Debian's chromium and chromium-driver (apt-get install chromium chromium-driver)")
+    o = webdriver.ChromeOptions()
+    o.binary_location = exe
+    for a in ('--headless=new', '--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage', '--hide-scrollbars',
+              '--force-device-scale-factor=1', f'--window-size={width},{height}', '--autoplay-policy=no-user-gesture-required'):
+        o.add_argument(a)
+    o.set_capability('goog:loggingPrefs', {'browser': 'ALL'})
+    b = webdriver.Chrome(options=o, service=Service(drv))
+    b.execute_cdp_cmd('Emulation.setDeviceMetricsOverride', {'width': width, 'height': height, 'deviceScaleFactor': 1, 'mobile': False})
+    return b
 
 # %% ../../nbs/49_run_report.ipynb #2896cd1a
 BUNDLE_MARK = '.route2step-report'

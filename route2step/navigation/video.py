@@ -31,6 +31,9 @@ __all__ = ['VIDEO_CHOICES', 'ACTION_WORDS', 'NORMAL_RGB', 'RECOVERING_RGB', 'PAN
 VIDEO_CHOICES = ('none', 'failures', 'all')
 ACTION_WORDS = {STOP: 'stop', MOVE_FORWARD: 'forward', TURN_LEFT: 'left', TURN_RIGHT: 'right'}
 
+def _finite(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
 def _where(record: dict, source=None) -> str:
     return (f"{source}: " if source else '') + f"episode {record.get('episode_id', '?')}"
 
@@ -42,8 +45,12 @@ def check_record(record: dict, source=None) -> None:
     P, H, A = record['positions'], record['headings'], record['actions']
     if not isinstance(P, list) or not P or any(not isinstance(p, list) or len(p) != 3 for p in P):
         raise ValueError(f"{_where(record, source)}: field 'positions' must be a non-empty list of [x, y, z]")
+    bad = next((i for i, p in enumerate(P) if not all(_finite(v) for v in p)), None)
+    if bad is not None: raise ValueError(f"{_where(record, source)}: field 'positions[{bad}]' must be three finite numbers, got {P[bad]!r}")
     if not isinstance(H, list) or len(H) != len(P):
         raise ValueError(f"{_where(record, source)}: field 'headings' must have one value per position ({len(P)}), got {len(H) if isinstance(H, list) else H!r}")
+    bad = next((i for i, h in enumerate(H) if not _finite(h)), None)
+    if bad is not None: raise ValueError(f"{_where(record, source)}: field 'headings[{bad}]' must be a finite number, got {H[bad]!r}")
     if not isinstance(A, list) or len(A) not in (len(P) - 1, len(P)) or any(a not in ACTION_WORDS for a in A):
         raise ValueError(f"{_where(record, source)}: field 'actions' must list one action id (0-3) per executed step, plus STOP "
                          f"when the agent stopped ({len(P) - 1} or {len(P)} for {len(P)} positions), got {A if not isinstance(A, list) else len(A)}")
