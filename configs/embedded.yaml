@@ -41,29 +41,29 @@ espa:
     frame_height: 48
     route_weight: 1.0
     route_smoothing: 0.2
-# The analogue of the paper's pretrained ViT (route2step vision): the tiny models' vision tower trained on pretext
-# tasks over the train houses' frames (every 2nd expert frame and 1,500 random poses per house), then frozen in every
-# model; held-out scores in runs/embedded/vision/vision.json.
+# The analogue of the paper's pretrained ViT (route2step vision): the recurrent backbone's frame encoder (a 4-layer CNN on
+# 64x48 frames) trained on pretext tasks over the train houses' frames (every 2nd expert frame and 1,500 random poses per
+# house), then frozen in every model, its features of every training frame cached once (runs/embedded/features/recurrent/);
+# held-out scores in runs/embedded/vision/vision.json. Freezing it costs nothing measurable on val_seen: MAG told the true
+# steps, D_E + DART, 4 epochs, SR 4.7% with the encoder frozen, 4.7% with it trained end to end (64 episodes).
 vision:
   epochs: 3
   batch_size: 128
   learning_rate: 0.002
   stride: 2
   random_per_house: 1500
-# MIA / MAG / unified training (route2step train): the recurrent backbone (modules.recurrent, nbs/34_recurrent), VLN-CE's small
-# CMA-style policies: a CNN per 64x48 RGB frame, a GRU over the text, two GRUs over the episode (MAG: over the active step), the
-# previous action as an input, STOP weighted 5x. Trained by teacher forcing on the world's train split with its step
-# annotations (the analogue of the paper's Landmark-RxR supervision), plus DART-style noisy expert rollouts for MAG and the
-# unified policy (noisy_expert: the expert's action replaced by a random one with probability 0.2, every state labelled with
-# the expert's), then on-policy rounds (DAgger on the states the policy visits, MAG told the true steps). Budgets are optimiser
-# steps of `batch_size` sequences (MAG's are one step each, the others whole episodes), never wall-clock time.
-# Settings chosen on val_seen (64 episodes of the train houses; the held-out houses' val_unseen is only evaluated), measured
-# with this profile's world on 23 Dec: MAG told the true steps, 800 steps of expert + DART sequences: val_seen SR 14.1%
-# (39.5 collisions per episode; its rollouts on train episodes 11.9%); after two on-policy rounds of 320 train episodes each
-# (300 steps each): val_seen SR 29.7%, 1.9 collisions (train rollouts 11.9% -> 28.7%), so the rounds are kept and a third
-# added. MIA, strict on-path accuracy on val_seen (every 2nd frame, 1,569 queries): 600 steps 80.7%, 1,500 steps 85.8%;
-# 1,200 steps here to keep the run within its time. The tiny Qwen2.5-VL (backbone qwen2_5_vl) is the smoke profile's; its
-# embedded results before this profile moved to the recurrent backbone are in the git history.
+# MIA / MAG / unified training (route2step sequences, then route2step train): the recurrent backbone (modules.cma, nbs/33b;
+# modules.recurrent, nbs/34), VLN-CE's CMA policy in small over the frozen frame encoder; MAG's GRU states run over the active
+# step, MIA's and the unified policy's over the episode; STOP weighted 5x. The shared expert-path start of every row of the
+# correction study: each module trained on D_E (the world's train split with its step annotations, the analogue of the
+# paper's Landmark-RxR supervision); MAG and the unified policy also on DART rollouts (noisy_expert: one per route, the
+# expert's action replaced by a random one with probability 0.2, every state labelled with the expert's) and three
+# goal-directed DAgger rounds (on_policy: MAG told the true steps, on the same quarter of the train episodes each round,
+# every visited state labelled with the expert's action; the corrective rollouts use the other three quarters).
+# Budgets are epochs over the sequences, never wall-clock time.
+# Settings chosen on val_seen (64 episodes of the train houses; val_unseen is only evaluated), 24 Dec, MAG told the true
+# steps: D_E + DART 4 epochs SR 4.7% (82.8 collisions per episode), 10 epochs 9.4% (55.7); then 3 rounds of 1 epoch at
+# 5e-4: 26.6% (4.7 collisions; the rounds' own rollouts 17.5 -> 26.6 -> 33.8%), so the rounds stay in the shared start.
 sft:
   stages: [mia, mag, unified]
   backbone: recurrent
@@ -72,26 +72,30 @@ sft:
   frame_width: 64
   frame_height: 48
   seed: 0
-  recurrent: {hidden: 256, stop_weight: 5.0}
+  recurrent: {hidden: 256, stop_weight: 5.0, recovering_weight: 10.0}
   noisy_expert: {noise: 0.2, stride: 1, horizon: 2.0}
-  on_policy: {rounds: 3, episode_stride: 4, max_steps: 300, learning_rate: 0.0005}
-  mia: {max_steps: 1200, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  mag: {max_steps: 800, batch_size: 64, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
-  unified: {max_steps: 600, batch_size: 16, learning_rate: 0.001, save_steps: 100, logging_steps: 10}
+  on_policy: {rounds: 3, episode_stride: 4, fixed_episodes: true, epochs: 1.0, learning_rate: 0.0005}
+  mia: {epochs: 15, batch_size: 16, learning_rate: 0.001, save_steps: 500, logging_steps: 20}
+  mag: {epochs: 10, batch_size: 64, learning_rate: 0.001, save_steps: 500, logging_steps: 20}
+  unified: {epochs: 10, batch_size: 16, learning_rate: 0.001, save_steps: 500, logging_steps: 20}
   eval: {stride: 4, max_episodes: 30}
-# Corrective rollouts, the ablation variants and their evaluation (route2step rollouts / variants / evaluate).
-# Rollouts on an evenly spread subset of the train split with the expert-path MAG; correction checkpoints continue
-# from the expert-path ones (D_E replay 1:1); evaluation on all 200 val_unseen episodes with a 120-step limit
-# (the paper's 500 is the paper profile's; embedded expert paths are 52 steps on average, 95 at most).
+# The correction study (route2step rollouts / variants / evaluate), as the official code runs it: corrective rollouts with the
+# expert-path MAG on the train episodes no on-policy round uses (960), chained segments, at most 2 attempts per segment at
+# temperature 0.5 over ceil(3 L) actions, one intervention rollout when both fail; two passes (each its own seeds) so that
+# D_S holds more than 1.5x MIA's D_E states (the paper's ratio is about 1.9). Every correction checkpoint is a fine-tune from
+# the expert-path checkpoint over its whole training set and the row's corrective set, 2 epochs at half its learning rate
+# (the official stage 2), with 3 seeds; the replay-only twins mia+R and mag+R the same over the training set alone.
+# Evaluation on all 200 val_unseen episodes with a 120-step limit (the paper's 500 is the paper profile's; embedded expert
+# paths are 52 steps on average, 95 at most), 16 episodes side by side per process.
 variants:
-  rollout_episodes: 40
-  rollouts: {n_rollouts: 3, temperature: 0.5, horizon_factor: 2.0, horizon_pad: 6}
-  replay: 1.0
-  finetune: {max_steps: 150, batch_size: 32, learning_rate: 0.0005, save_steps: 50, logging_steps: 10}
+  rollouts: {passes: 2}
+  finetune: {epochs: 2}
+  seeds: 3
   eval_split: val_unseen
   eval_episodes: 200
   max_steps: 120
-  workers: 2
+  workers: 1
+  lockstep: 16
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
 # size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
 # protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on

@@ -64,7 +64,7 @@ sft:
 # after the training above (whose finished checkpoints, e.g. from the torchrun launch, it reuses).
 variants:
   rollout_episodes: null
-  rollouts: {n_rollouts: 3, temperature: 0.5}
+  rollouts: {attempts: 2, temperature: 0.5}
   replay: 1.0
   finetune: {max_steps: 3000, batch_size: 8, grad_accum: 4, learning_rate: 0.000005, save_steps: 500, deepspeed: configs/deepspeed_zero3.json, dataloader_workers: 8}
   eval_split: val_unseen

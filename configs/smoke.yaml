@@ -47,7 +47,7 @@ sft:
   eval: {stride: 10, max_episodes: 2}
 variants:
   rollout_episodes: 2
-  rollouts: {n_rollouts: 2}
+  rollouts: {attempts: 2, intervention_steps: 20, expert_steps: 20}
   finetune: {max_steps: 2, batch_size: 2, learning_rate: 0.001, save_steps: 2, logging_steps: 1}
   eval_split: val_unseen
   eval_episodes: 3

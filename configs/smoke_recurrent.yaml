@@ -29,12 +29,10 @@ vision: {epochs: 1, batch_size: 32, stride: 8, random_per_house: 20}
 sft:
   stages: [mia, mag, unified]
   backbone: recurrent
-  recurrent: {hidden: 32}
-  near_goal: {per_route: 1}
-  off_path: {per_route: 2}
+  recurrent: {hidden: 32, recovering_weight: 10.0}
   noisy_expert: {noise: 0.3, stride: 1}
   # on-policy rounds of MAG and the unified baseline (route2step.on_policy), at their smallest
-  on_policy: {rounds: 1, episode_stride: 8, max_steps: 2, rollout_steps: 6, expert_share: 0.5}
+  on_policy: {rounds: 1, episode_stride: 8, fixed_episodes: true, epochs: 1.0, rollout_steps: 6, expert_share: 0.5}
   template: compact
   alignment: ground-truth
   size: smoke
@@ -42,18 +40,20 @@ sft:
   frame_width: 64
   frame_height: 48
   seed: 0
-  mia: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
-  mag: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
-  unified: {max_steps: 6, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  mia: {epochs: 2, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  mag: {epochs: 1, batch_size: 16, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
+  unified: {epochs: 1, batch_size: 4, learning_rate: 0.001, save_steps: 3, logging_steps: 1}
   eval: {stride: 10, max_episodes: 2}
 variants:
-  rollout_episodes: 2
-  rollouts: {n_rollouts: 2}
-  finetune: {max_steps: 2, batch_size: 2, learning_rate: 0.001, save_steps: 2, logging_steps: 1}
+  rollout_episodes: 3
+  rollouts: {attempts: 2, intervention_steps: 20, expert_steps: 20, passes: 2}
+  finetune: {epochs: 1}
+  seeds: 2
   eval_split: val_unseen
   eval_episodes: 3
   max_steps: 20
   workers: 1
+  lockstep: 3
 # Simulated real-world trials (route2step trials): the robot client and the deployment server over loopback HTTP.
 deploy:
   tasks: 2

@@ -350,6 +350,7 @@ def cache_sample_features(store, samples, progress: bool = True) -> int:
 class TrainConfig:
     learning_rate: float = 1e-5
     max_steps: int = 1000
+    epochs: float | None = None        # the recurrent backbone's budget: whole passes over its sequences (max_steps where None)
     batch_size: int = 4
     grad_accum: int = 1
     warmup_ratio: float = 0.03

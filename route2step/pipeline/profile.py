@@ -153,10 +153,12 @@ def profile_schema():
     Rollouts = section('Rollouts', dataclass_fields(rollouts.RolloutConfig), "Corrective rollouts (rollouts.RolloutConfig).")
     Finetune = section('Finetune', train, "The correction checkpoints' training (TrainConfig fields; the seed is sft.seed).")
     Variants = section('Variants', {
-        'rollout_episodes': (Optional[int], 80, Pos), 'rollouts': (Rollouts, Rollouts()),
+        'rollout_episodes': (Optional[int], None, {**Pos, 'description': 'a whole number > 0 (null: every episode no on-policy round uses)'}), 'rollouts': (Rollouts, Rollouts()),
         'replay': (float, 1.0, NonNeg), 'finetune': (Finetune, Finetune()),
         'eval_split': (str, 'val_unseen'), 'eval_episodes': (Optional[int], None, {**Pos, 'description': 'a whole number > 0 (null: every episode)'}),
         'max_steps': (int, 500, Pos), 'workers': (int, 1, Pos),
+        'lockstep': (int, 1, {**Pos, 'description': 'a whole number > 0: episodes stepped side by side in one process (their models batched)'}),
+        'seeds': (int, 1, {**Pos, 'description': 'a whole number > 0: seeds of each correction fine-tune'}),
         'names': (list[Literal[(*variants.VARIANTS, variants.RELEASED_METHOD)]], list(variants.VARIANTS), {'min_length': 1})},
         "Rollouts, correction checkpoints and their evaluation (route2step rollouts / variants / evaluate).")
 
@@ -176,7 +178,7 @@ def profile_schema():
     Espa = section('Espa', {**dataclass_fields(espa.ESPAConfig), 'encoder': (Encoder, Encoder())},
                    "E-SPA's settings (espa.ESPAConfig) and its encoder.", checks=pd.model_validator(mode='after')(espa_config_checks))
 
-    vis = dataclass_fields(vision.VisionConfig, exclude=('size', 'image_size'))
+    vis = dataclass_fields(vision.VisionConfig, exclude=('size', 'image_size', 'backbone'))
     vis['frame_width'] = (Optional[int], None, {'description': 'a whole number (left out: sft.frame_width)'})
     vis['frame_height'] = (Optional[int], None, {'description': 'a whole number (left out: sft.frame_height)'})
     Vision = section('Vision', vis, "The vision tower's pretraining (vision.VisionConfig; its size and image size are sft's).")
