@@ -86,7 +86,8 @@ sft:
 # the expert-path checkpoint over its whole training set and the row's corrective set, 2 epochs at half its learning rate
 # (the official stage 2), with 3 seeds; the replay-only twins mia+R and mag+R the same over the training set alone.
 # Evaluation on all 200 val_unseen episodes with a 120-step limit (the paper's 500 is the paper profile's; embedded expert
-# paths are 52 steps on average, 95 at most), 16 episodes side by side per process.
+# paths are 52 steps on average, 95 at most), 16 episodes side by side per process; and on the val_unseen houses of a world
+# generated with seed 1 (route2step new-houses), which no model trained or was tuned on.
 variants:
   rollouts: {passes: 2}
   finetune: {epochs: 2}
@@ -96,6 +97,7 @@ variants:
   max_steps: 120
   workers: 1
   lockstep: 16
+  new_world_seed: 1
 # Simulated real-world trials (route2step trials; paper notebook real_world): the simulated robot renders at the sensor
 # size and streams JPEGs to a deployment server on a loopback port, which runs the method's checkpoints. The paper's
 # protocol in miniature: tasks with 3 trials each (seeded start-heading jitter), and the indoor comparison's analogue on

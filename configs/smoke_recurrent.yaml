@@ -54,6 +54,7 @@ variants:
   max_steps: 20
   workers: 1
   lockstep: 3
+  new_world_seed: 5
 # Simulated real-world trials (route2step trials): the robot client and the deployment server over loopback HTTP.
 deploy:
   tasks: 2

@@ -129,3 +129,13 @@ def test_evaluate_on_a_freshly_generated_world(chain, tmp_path):
     assert all((world / 'scene_datasets' / s).exists() for s in scenes)           # the new world's houses
     assert own.read_bytes() == before                                              # the profile's own records untouched
     assert (chain / 'worlds' / world.name / 'models').resolve() == (chain / 'models').resolve()
+
+
+def test_the_smoke_numbers_are_the_pinned_ones(chain):
+    """Every deterministic number of the run equals tests/golden/smoke_smoke_recurrent.json (a changed one is a reviewed diff:
+    `python tools/smoke_golden.py --profile smoke_recurrent` rewrites the file and lists what changed)."""
+    sys.path.insert(0, str(ROOT / 'tools'))
+    from smoke_golden import values, diff
+    pinned = json.loads((ROOT / 'tests' / 'golden' / 'smoke_smoke_recurrent.json').read_text())
+    changed = diff(pinned, values(chain))
+    assert not changed, "smoke values differ from tests/golden/smoke_smoke_recurrent.json:\n  " + "\n  ".join(changed[:40])

@@ -159,6 +159,7 @@ def profile_schema():
         'max_steps': (int, 500, Pos), 'workers': (int, 1, Pos),
         'lockstep': (int, 1, {**Pos, 'description': 'a whole number > 0: episodes stepped side by side in one process (their models batched)'}),
         'seeds': (int, 1, {**Pos, 'description': 'a whole number > 0: seeds of each correction fine-tune'}),
+        'new_world_seed': (Optional[int], None, {'description': 'a whole number: the seed of a world whose houses no model saw (null: none)'}),
         'names': (list[Literal[(*variants.VARIANTS, variants.RELEASED_METHOD)]], list(variants.VARIANTS), {'min_length': 1})},
         "Rollouts, correction checkpoints and their evaluation (route2step rollouts / variants / evaluate).")
 
