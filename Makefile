@@ -9,7 +9,7 @@ SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .DEFAULT_GOAL := help
 
-PYTHON  ?= python3
+PYTHON  ?= $(shell command -v python3.11 2>/dev/null || echo python3)
 VENV    ?= .venv
 PROFILE ?= embedded
 DATA    ?= $(or $(ROUTE2STEP_DATA),data)
@@ -21,12 +21,15 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv test test-notebooks test-pytest check-sync world reproduce sweep bench data export clean-runs
+.PHONY: help venv browser test test-notebooks test-pytest check-sync world reproduce sweep bench data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
 
 $(BIN)/python:
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else 1)' 2>/dev/null || { \
+	  echo "make: route2step's pins (requirements/known-good.txt) are for Python 3.11, and $(PYTHON) is $$($(PYTHON) --version 2>&1 || echo missing);" \
+	       "install Python 3.11 or run: make PYTHON=/path/to/python3.11 ..." >&2; exit 1; }
 	@date +%s > $(VENV).install-started 2>/dev/null || true
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --upgrade 'pip>=24'
@@ -47,8 +50,11 @@ check-sync: venv  ## notebooks clean and route2step/ exactly what they export
 test-notebooks: venv  ## run every library notebook's tests (nbdev_test)
 	$(BIN)/nbdev_test --n_workers 2
 
-test-pytest: venv  ## integration and conformance tests in tests/
+test-pytest: venv browser  ## integration and conformance tests in tests/
 	$(BIN)/python -m pytest -q -rs --durations=10 tests
+
+browser:  ## Debian's Chromium and its driver for the headless-browser test (apt-get, with sudo when not root), when missing
+	@bash tools/install_browser.sh
 
 test: check-sync test-notebooks test-pytest  ## everything CI runs
 

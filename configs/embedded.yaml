@@ -82,14 +82,16 @@ sft:
 # The correction study (route2step rollouts / variants / evaluate), as the official code runs it: corrective rollouts with the
 # expert-path MAG on the train episodes no on-policy round uses (960), chained segments, at most 2 attempts per segment at
 # temperature 0.5 over ceil(3 L) actions, one intervention rollout when both fail; two passes (each its own seeds) so that
-# D_S holds more than 1.5x MIA's D_E states (the paper's ratio is about 1.9). Every correction checkpoint is a fine-tune from
+# D_S holds more than 1.5x MIA's D_E states (the paper's ratio is about 1.9; one pass gives about 1.4x). An attempt ends 8
+# actions after its best reaching state (patience; the official one walks on to its horizon): on 64 train episodes, 60 of
+# the 64 chained trajectories were the same as without it (4,167 states against 4,200), in 14 s instead of 25. Every correction checkpoint is a fine-tune from
 # the expert-path checkpoint over its whole training set and the row's corrective set, 2 epochs at half its learning rate
 # (the official stage 2), with 3 seeds; the replay-only twins mia+R and mag+R the same over the training set alone.
 # Evaluation on all 200 val_unseen episodes with a 120-step limit (the paper's 500 is the paper profile's; embedded expert
 # paths are 52 steps on average, 95 at most), 16 episodes side by side per process; and on the val_unseen houses of a world
 # generated with seed 1 (route2step new-houses), which no model trained or was tuned on.
 variants:
-  rollouts: {passes: 2}
+  rollouts: {passes: 2, patience: 8}
   finetune: {epochs: 2}
   seeds: 3
   eval_split: val_unseen

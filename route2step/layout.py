@@ -43,7 +43,7 @@ class RunLayout:
         return self.run / 'models'
     @property
     def rollouts(self) -> Path:
-        "Corrective rollouts: `train.jsonl` (records), the sample sets `D_S.jsonl`, `D_A.jsonl`, ... and `supervision_account.json`."
+        "Corrective rollouts: `rollouts.jsonl` (records), the corrective sets (`D_S.npz`, `D_A.npz`, ... or the SFT samples `D_S.jsonl`, ...), `supervision_account.json`; `val_seen/` the same for MIA's check."
         return self.run / 'rollouts'
     @property
     def eval(self) -> Path:

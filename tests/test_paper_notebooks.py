@@ -180,9 +180,9 @@ def test_level_separation_tables(smoke_run):
     acc = json.loads((REPO / 'runs/smoke/rollouts/supervision_account.json').read_text())
     row = a.set_index('variant')
     assert row.loc['expert_path', ['state_samples', 'action_samples']].tolist() == [0, 0]
-    assert row.loc['level_separated', 'state_samples'] == acc['state_level_samples']['D_S'] > 0
-    assert row.loc['level_separated', 'action_samples'] == acc['action_level_samples']['D_A (selective, Recovering only)']
-    assert row.loc['conventional_dagger', 'action_samples'] == acc['action_level_samples']['DAgger (conventional, every policy state)']
+    assert row.loc['level_separated', 'state_samples'] == acc['D_S'] > 0
+    assert row.loc['level_separated', 'action_samples'] == acc['D_A']
+    assert row.loc['conventional_dagger', 'action_samples'] == acc['DAgger']
     e = pd.read_csv(SMOKE / 'tables/execution_state.csv')
     assert list(e.variant) == ['implicit_recovery', 'fixed_normal', 'level_separated']
     assert list(e['m_t at inference']) == ['fixed Normal', 'fixed Normal', 'predicted']

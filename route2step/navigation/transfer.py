@@ -76,7 +76,7 @@ def evaluate_transfer(root, cfg: dict, policy: str, with_mia: bool, *, workers: 
     make_agent()                                           # a missing checkpoint fails here, before any worker starts
     make_env = model_env_factory(root, cfg)
     return evaluate(make_env, make_agent, eps, transfer_path(P.eval, policy, with_mia), shard=(0, 1), workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=f"transfer {policy} {'+MIA' if with_mia else 'base'}")
+                    max_steps=V['max_steps'], progress=progress, desc=f"transfer {policy} {'+MIA' if with_mia else 'base'}", lockstep=V['lockstep'])
 
 def transfer_table(records: dict, n_boot: int = 2000, seed: int = 0):
     "Rows (policy, setting) with NE/OS/SR/SPL/nDTW and 95% CIs, and the +MIA minus base differences."
