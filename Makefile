@@ -21,7 +21,7 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv browser test test-notebooks test-pytest check-sync world reproduce sweep bench data export clean-runs
+.PHONY: help venv browser test test-notebooks test-pytest check-sync check-results world reproduce sweep bench mutation data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
@@ -56,7 +56,10 @@ test-pytest: venv browser  ## integration and conformance tests in tests/
 browser:  ## Debian's Chromium and its driver for the headless-browser test (apt-get, with sudo when not root), when missing
 	@bash tools/install_browser.sh
 
-test: check-sync test-notebooks test-pytest  ## everything CI runs
+check-results: venv  ## results/ holds no machine paths, and every provenance is a clean commit in this history
+	$(BIN)/python tools/check_results.py
+
+test: check-sync check-results test-notebooks test-pytest  ## everything CI runs
 
 world: venv  ## build the embedded world of PROFILE into runs/PROFILE/world (fast when already built)
 	$(BIN)/route2step world --profile $(PROFILE)
@@ -69,6 +72,9 @@ sweep: venv  ## E-SPA weight sweep on val_seen of PROFILE (route2step sweep; tid
 
 bench: venv  ## run every benchmark in bench/ (each writes results/bench/<name>.json)
 	@for b in bench/*.py; do echo "== $$b"; $(BIN)/python $$b; done
+
+mutation: venv  ## mutation check: break each scoring/labelling rule of tools/mutants.yaml, see a test fail (results/bench/mutation.json)
+	$(BIN)/python tools/mutation_check.py
 
 data: venv  ## report external data under DATA (default: ROUTE2STEP_DATA or ./data) as ok / missing / corrupt
 	$(BIN)/route2step data check --data-root $(DATA)

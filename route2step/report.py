@@ -13,10 +13,10 @@ from typing import Mapping, Sequence
 import pandas as pd
 
 from .core import atomic_write
-from .provenance import write_provenance
+from .provenance import find_repo_root, write_provenance
 
 # %% auto #0
-__all__ = ['dataframe_to_markdown', 'write_table', 'write_figure']
+__all__ = ['dataframe_to_markdown', 'relative_paths', 'write_table', 'write_figure']
 
 # %% ../nbs/05_report.ipynb #57153722
 def _fmt(v, digits: int) -> str:
@@ -37,13 +37,25 @@ def dataframe_to_markdown(df: pd.DataFrame, digits: int = 2, index: bool = False
     sep = '| ' + ' | '.join('---:' if n else '---' for n in numeric) + ' |'
     return '\n'.join([head, sep] + ['| ' + ' | '.join(r) + ' |' for r in rows]) + '\n'
 
-# %% ../nbs/05_report.ipynb #c9e24002
+# %% ../nbs/05_report.ipynb #63faea5d
+def relative_paths(text: str | None, root=None) -> str | None:
+    "`text` with every absolute path under the repository's root (`root`, default: the one found) written relative to it."
+    root = Path(root) if root else find_repo_root()
+    if not text or root is None: return text
+    import re
+    for base in dict.fromkeys([str(root), str(Path(root).resolve())]):
+        at = re.compile(re.escape(base) + r'(/\.\./|/|(?=[\s,;:)\]\'"]|$))')      # the root itself, a path under it, or its parent
+        text = at.sub(lambda m: {'/../': '../', '/': ''}.get(m.group(1), '.'), text)
+    return text
+
+# %% ../nbs/05_report.ipynb #9288c007
 def write_table(df: pd.DataFrame, name: str, out_dir: str | os.PathLike, *, profile: str | None,
                 parameters: Mapping | None = None, inputs: Sequence[str | os.PathLike] = (), caption: str = '',
                 digits: int = 2, notes: str | None = None, source: str | None = None) -> list[Path]:
     "Write `df` as `name.csv`, `name.md` and `name.tex` in `out_dir`, plus `name.provenance.json`; returns the paths."
     if df is None or not isinstance(df, pd.DataFrame): raise TypeError(f"write_table({name!r}): expected a DataFrame, got {type(df).__name__}")
     if df.empty: raise ValueError(f"write_table({name!r}): the table is empty; refusing to write an empty result")
+    caption, notes = relative_paths(caption), relative_paths(notes)
     out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{name}.csv", out / f"{name}.md", out / f"{name}.tex"]
     with atomic_write(paths[0]) as f: df.to_csv(f, index=False, lineterminator='\n')
@@ -59,6 +71,7 @@ def write_figure(fig, name: str, out_dir: str | os.PathLike, *, profile: str | N
                  inputs: Sequence[str | os.PathLike] = (), dpi: int = 150, notes: str | None = None,
                  source: str | None = None) -> list[Path]:
     "Save a matplotlib figure as `name.png` and `name.pdf` (deterministic metadata) plus its provenance."
+    notes = relative_paths(notes)
     out = Path(out_dir); out.mkdir(parents=True, exist_ok=True)
     paths = [out / f"{name}.png", out / f"{name}.pdf"]
     meta = {'png': {'Software': None}, 'pdf': {'CreationDate': None, 'ModDate': None, 'Producer': None, 'Creator': None}}

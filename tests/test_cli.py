@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from route2step.results import RecordStore
@@ -58,7 +59,13 @@ def test_metrics_excludes_unreachable_and_reports_ci(tmp_path):
     assert r.returncode == 0, r.stderr
     row, = json.loads(r.stdout)
     assert (row['episodes'], row['excluded'], row['SR'], row['NE']) == (10, 1, 50.0, 4.5)
-    assert row['SR_lo'] < 50.0 < row['SR_hi']
+    # the percentile bootstrap written out by hand: 2000 resamples of the 10 episodes with numpy's seeded generator (seed 0),
+    # each resample's mean, and the 2.5th / 97.5th percentiles by linear interpolation between the sorted means
+    rng = np.random.default_rng(0)
+    sr = [float(i < 5) for i in range(10)]
+    means = sorted(sum(sr[int(j)] for j in rng.integers(0, 10, size=10)) / 10 for _ in range(2000))
+    pct = lambda q: means[int((2000 - 1) * q)] + ((2000 - 1) * q - int((2000 - 1) * q)) * (means[int((2000 - 1) * q) + 1] - means[int((2000 - 1) * q)])
+    assert (row['SR_lo'], row['SR_hi']) == pytest.approx((100 * pct(0.025), 100 * pct(0.975)), abs=1e-9)
     from route2step.metrics import aggregate              # the CLI's CIs are the library's seeded bootstrap, to the digit
     from route2step.results import read_records
     want = aggregate(read_records(st.path), ci=True)

@@ -38,8 +38,9 @@ def test_vlnce_ndtw_of_the_gt_trajectories_is_one_and_the_resampled_one_is_not(r
     new = np.array([vlnce_ndtw(r2r.trajectories[e.episode_id].positions, e.gt_locations) for e in r2r.episodes])
     old = np.array([resampled_ndtw(r2r.trajectories[e.episode_id].positions, e.reference_path) for e in r2r.episodes])
     assert np.all(new == 1.0)                          # VLN-CE's definition: the gt run is a perfect match
-    assert 0.45 < old.min() and old.max() < 0.995      # the former definition never gives the gt run full marks
-    assert 0.94 < old.mean() < 0.96                    # measured: mean 0.951, min 0.492, max 0.993
+    # the former definition never gives the gt run full marks: its mean, min and max over the 1839 episodes, to 1e-9
+    assert len(old) == 1839
+    assert (old.mean(), old.min(), old.max()) == pytest.approx((0.9512695525, 0.4915945003, 0.9926073336), abs=1e-9)
 
 
 def test_vlnce_ndtw_matches_an_independent_dtw_on_real_paths(r2r):

@@ -44,6 +44,24 @@ def provenance(rel):
     return json.loads((SMOKE / rel).read_text())
 
 
+def assert_figure(name, notebook=None):
+    """A figure of the run: its provenance records this very PNG (bytes and sha256) and the PDF beside it, from the
+    notebook named; the PNG decodes, and it holds a drawing (more than a few colours), not a blank canvas."""
+    import hashlib
+    from matplotlib.image import imread
+    png = SMOKE / 'figures' / f'{name}.png'
+    prov = json.loads((SMOKE / 'figures' / f'{name}.provenance.json').read_text())
+    outs = {o['path']: o for o in prov['outputs']}
+    rel = str(png.relative_to(REPO))
+    assert rel in outs and rel[:-4] + '.pdf' in outs, (name, sorted(outs))
+    data = png.read_bytes()
+    assert (outs[rel]['bytes'], outs[rel]['sha256']) == (len(data), hashlib.sha256(data).hexdigest()), f"{name}.png is not the one its provenance records"
+    if notebook: assert prov['source'] == f'nbs/paper/{notebook}.ipynb'
+    img = imread(png)
+    assert img.ndim == 3 and min(img.shape[:2]) >= 100, (name, img.shape)
+    assert len(np.unique(img.reshape(-1, img.shape[-1]), axis=0)) > 16, f"{name}.png is (nearly) blank"
+
+
 def test_every_notebook_ran(smoke_run):
     nbs = sorted(p.stem for p in (REPO / 'nbs' / 'paper').glob('*.ipynb'))
     assert f"all {len(nbs)} notebook(s) done" in smoke_run
@@ -74,7 +92,7 @@ def test_embedded_world(smoke_run):
     assert list(df.split) == ['train', 'val_seen', 'val_unseen'] and (df.episodes > 0).all()
     assert provenance('tables/embedded_world_statistics.provenance.json')['profile'] == 'smoke'
     for f in ('embedded_world_episode.png', 'embedded_world_topdown.png'):
-        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+        assert_figure(f[:-4])
 
 
 def test_espa_alignment_and_settings(smoke_run):
@@ -88,7 +106,7 @@ def test_espa_alignment_and_settings(smoke_run):
     assert np.allclose(n, n.round()) and (emb.boundaries == emb.boundaries.iloc[0]).all()
     s = pd.read_csv(SMOKE / 'tables/espa_settings.csv')
     assert s.set_index('setting').loc['lambda_sem', 'paper'] == '0.4'
-    assert (SMOKE / 'figures/espa_cost_matrix.png').stat().st_size > 10_000
+    assert_figure('espa_cost_matrix')
 
 
 def test_espa_alignment_of_the_real_files(smoke_run, shared_data):
@@ -113,7 +131,7 @@ def test_mapping_accuracy_and_off_path_probe(smoke_run):
     p = pd.read_csv(SMOKE / 'tables/probe_reference_predictors.csv').set_index('predictor')
     assert p.loc['oracle', 'on-path'] == 100.0 and p.loc['oracle', 'deviated'] == 100.0
     assert p.loc['word-dropout paraphrase (p = 0.3)', 'on-path'] > 80
-    assert (SMOKE / 'figures/off_path_examples.png').stat().st_size > 10_000
+    assert_figure('off_path_examples')
 
 
 def test_mapping_accuracy_of_the_real_files(smoke_run, shared_data):
@@ -127,38 +145,38 @@ def test_module_training_and_configuration(smoke_run):
     assert set(t.index) == {'MIA', 'MAG'} and (t.queries > 0).all()
     hits = t['value'] * t.queries / 100                      # a share of the queries: a whole count
     assert np.allclose(hits, hits.round())
-    # scripted modules through the same evaluation on the same queries: the baselines are theirs, the oracle scores 100
-    from types import SimpleNamespace
+    # the baselines worked out from the expert's actions and the alignments alone (no rendering, no module): every
+    # `stride`-th step of the first `max_episodes` episodes; the oracle MAG through the notebook's evaluation scores 100
     from route2step.core import MOVE_FORWARD
     from route2step.data import load_split
     from route2step.world.worlds import read_steps
     from route2step.world.render import FrameSource
-    from route2step.modules.sft import eval_mag_next_action, eval_mia_on_path
-    from route2step.alignment.probe import MiniLMEncoder
+    from route2step.modules.sft import eval_mag_next_action
     from route2step.pipeline.profile import load_profile
     S = load_profile('smoke', REPO).settings.sft
     d = REPO / 'runs/smoke/world/datasets/R2R_embedded/val_unseen'
     sp, truth = load_split(d / 'val_unseen.json.gz'), read_steps(d / 'val_unseen_steps.json')
-    fs = FrameSource(REPO / 'runs/smoke/world/scene_datasets', S.frame_width, S.frame_height)
-    kw = dict(stride=S.eval.stride, max_episodes=S.eval.max_episodes)
     eps = sp.episodes[:S.eval.max_episodes]
+    queries = [(e, step) for e in eps for step in range(0, sp.trajectories[e.episode_id].T, S.eval.stride)]
+    forward = sum(sp.trajectories[e.episode_id].actions[step] == MOVE_FORWARD for e, step in queries)
+    on_first = sum(truth[e.episode_id].active_index(step) == 0 for e, step in queries)
+    assert t.loc['MAG', 'queries'] == t.loc['MIA', 'queries'] == len(queries)
+    assert np.isclose(t.loc['MAG', 'baseline value'], 100 * forward / len(queries))
+    assert np.isclose(t.loc['MIA', 'baseline value'], 100 * on_first / len(queries))
+    fs = FrameSource(REPO / 'runs/smoke/world/scene_datasets', S.frame_width, S.frame_height)
     expert = lambda frames, e: sp.trajectories[e.episode_id].actions[len(frames) - 1]
     by_text = {e.instruction_text: e for e in eps}
-    assert len(by_text) == len(eps)                          # the scripted modules know the episode by its text
-    oracle = eval_mag_next_action(lambda text, st, frames: ([expert(frames, by_text[text])], None, None), eps, sp.trajectories, truth, fs, **kw)
-    forward = eval_mag_next_action(lambda text, st, frames: ([MOVE_FORWARD], None, None), eps, sp.trajectories, truth, fs, **kw)
-    assert (oracle['accuracy'], oracle['queries']) == (100.0, t.loc['MAG', 'queries'])
-    assert forward['accuracy'] == forward['baseline_always_forward'] and np.isclose(forward['accuracy'], t.loc['MAG', 'baseline value'])
-    first = eval_mia_on_path(lambda text, frames: SimpleNamespace(raw=truth[by_text[text].episode_id].sub_instructions[0]),
-                             eps, sp.trajectories, truth, fs, MiniLMEncoder(), **kw)
-    assert np.isclose(first['accuracy'], t.loc['MIA', 'baseline value']) and first['queries'] == t.loc['MIA', 'queries']
+    assert len(by_text) == len(eps)                          # the scripted module knows the episode by its text
+    oracle = eval_mag_next_action(lambda text, st, frames: ([expert(frames, by_text[text])], None, None), eps, sp.trajectories, truth, fs,
+                                  stride=S.eval.stride, max_episodes=S.eval.max_episodes)
+    assert (oracle['accuracy'], oracle['queries']) == (100.0, len(queries))
     fs.close()
     c = pd.read_csv(SMOKE / 'tables/training_configuration.csv').set_index('configuration')
     assert c.loc['Weight decay', 'paper (MIA and MAG)'] == c.loc['Weight decay', 'code, paper profile (MIA)'] == '0.1'
     # the paper profile is not trained here: its global batch is what it runs per device times the launch's world size
     assert c.loc['Global batch size', 'code, paper profile (MIA)'] == "32 per device (8 x 4) x the launch's world size"
     assert c.loc['Global batch size', 'paper (MIA and MAG)'] == '128'
-    assert (SMOKE / 'figures/module_training_curves.png').stat().st_size > 5_000
+    assert_figure('module_training_curves')
     # the smoke profile's one on-policy round, for MAG and the unified baseline alike (the same budget), counted in MAG's steps
     r = pd.read_csv(SMOKE / 'tables/on_policy_rounds.csv')
     assert sorted(r.module) == ['mag', 'unified'] and (r['round'] == 1).all() and (r.states > 0).all() and (r.episodes > 0).all()
@@ -189,7 +207,7 @@ def test_level_separation_tables(smoke_run):
     o = pd.read_csv(SMOKE / 'tables/ordering.csv')
     assert list(o.metric) == ['SR', 'SPL', 'nDTW']
     for f in ('level_separation.png', 'corrective_rollout.png'):
-        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+        assert_figure(f[:-4])
 
 
 def test_sweep_is_tidy_resumable_and_checks_names(smoke_run, tmp_path):
@@ -261,7 +279,7 @@ def test_paired_recovery_routing_is_consistent(smoke_run):
     assert rows['Triggered episodes'] == f"{n}/3" and sum(int(rows[k]) for k in moves) == n
     assert int(rows['Failure -> Success']) + int(rows['Success -> Failure']) >= 1
     for f in ('recovery_routing_cases.png', 'execution_trace.png'):
-        assert (SMOKE / 'figures' / f).stat().st_size > 10_000
+        assert_figure(f[:-4])
 
 
 def test_real_world_tables(smoke_run):
@@ -279,7 +297,7 @@ def test_real_world_tables(smoke_run):
     from route2step.deployment.deploy import check_trial_log
     logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name not in ('trials.jsonl', 'rejects.jsonl')]
     assert len(logs) >= 5 and all(check_trial_log(f) == [] for f in logs)
-    assert (SMOKE / 'figures/realworld_simulated_progress.png').stat().st_size > 5_000
+    assert_figure('realworld_simulated_progress')
 
 
 def test_serve_and_robot_commands(smoke_run, tmp_path):
@@ -427,9 +445,9 @@ def test_reproduce_records_its_timings(smoke_run):
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
     assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
-    if f['fresh']:     # the goal names its figure: a fresh clone's run with its install, measured only when the install was this run's
-        assert f['goal_figure'] == 'total_with_install_seconds' and list(b['goals']) == ['total_with_install_seconds']
-        assert ('total_with_install_seconds' in f) == bool(f.get('install_in_this_run')) != ('goal_figure_note' in f)
+    # which record this run wrote follows from how it started (each kind is pinned in tests/test_reproduce_record.py)
+    assert b['benchmark'] == ('reproduce' if f['fresh'] else 'reproduce_rerun')
+    assert list(b['goals']) == (['total_with_install_seconds'] if f['fresh'] else ['total_seconds'])
 
 
 def test_a_second_reproduce_gives_identical_tables(smoke_run):
@@ -490,11 +508,17 @@ def test_vision_pretraining_and_the_gate_tables(smoke_run):
     stop = v['stopping_balanced_accuracy']
     assert stop["E-SPA's frame encoder"] > stop['raw pixels (16x12 thumbnails)'] and stop["E-SPA's frame encoder"] > stop['frozen random tower (the models before this stage)']
     p = pd.read_csv(SMOKE / 'tables/vision_pretraining.csv').iloc[0]
-    s = json.loads((REPO / 'runs/smoke/vision/vision.json').read_text())
-    h = s['held_out']                                        # the table is the stage's own measurement
-    assert (p['frames (train)'], p['steps'], p['parameters'], p['held-out frames']) == (s['frames'], s['steps'], s['parameters'], h['frames'])
-    assert np.allclose([p['final loss'], p['free walk error (m)'], p['room seen per column'], p['current room']],
-                       [s['final_loss'], h['free_abs_error_m'], h['seen_accuracy'], h['room_accuracy']])
+    # worked out apart from the stage's summary: its steps from the settings (epochs x whole batches of the frames), its
+    # parameters from the saved weights, its last loss from the training log it wrote step by step
+    from safetensors.numpy import load_file
+    from route2step.modules.vision import vision_settings
+    from route2step.pipeline.profile import load_profile
+    vc = vision_settings(load_profile('smoke', REPO))
+    log = [json.loads(line) for line in (REPO / 'runs/smoke/vision/history.jsonl').read_text().splitlines()]
+    weights = load_file(REPO / 'runs/smoke/vision/tower.safetensors')
+    assert p['steps'] == len(log) == vc.epochs * (p['frames (train)'] // vc.batch_size) and [r['step'] for r in log] == list(range(1, len(log) + 1))
+    assert p['parameters'] == sum(w.size for w in weights.values())
+    assert np.isclose(p['final loss'], log[-1]['loss'], rtol=1e-3)
     g = pd.read_csv(SMOKE / 'tables/module_gates.csv')
     assert len(g) == 6 and g.gate.str.startswith('MAG').sum() == 4 and g.gate.str.startswith('MIA').sum() == 2
     n = pd.read_csv(SMOKE / 'tables/navigation_gates.csv')

@@ -182,6 +182,52 @@ def test_single_model_reply(case):
     assert parse_released_actions(reply, len(raw) + 1, '1234') == (raw or [STOP])
 
 
+class Says:
+    "A backend that answers every query with one fixed text."
+    def __init__(self, text): self.text = text
+    def generate(self, messages, frames, temperature=0.0, seed=None, **kw): return self.text
+
+
+@pytest.mark.parametrize('case', params('mia_step', CASES['parsing'], 'reply'))
+def test_mia_reply_act_step(case):
+    "One act step at the fixture's history length, the reply as MIA's and MAG answering `mag_fixed_reply`: the chunk the official agent queued."
+    from route2step.modules.models import MAG, MIA
+    from route2step.navigation.agent import Route2StepAgent
+    agent = Route2StepAgent(MIA(Says(REPLIES[case['reply']]), RELEASED), MAG(Says(CASES['inputs']['mag_fixed_reply']), RELEASED))
+    agent.reset(INSTRUCTIONS['i00_r2r'])
+    frame = np.zeros((4, 4, 3), np.uint8)
+    agent.frames = [frame] * (CASES['inputs']['parse_length'] - 1)      # the history the official agent had seen
+    first = agent.act(frame)
+    assert [first] + agent.queue == case['mia_step_actions']
+    assert (agent.decisions[-1].state is None) == case["mia_stop"]
+
+
+def test_released_settings_are_the_official_defaults():
+    "Every setting of the official agents that route2step's released protocol hard-wires equals what the official scripts run."
+    import inspect
+    from route2step.modules.interface import RELEASED_ACTION_KEYS, released_template
+    from route2step.navigation.agent import Route2StepAgent
+    from route2step.navigation.variants import released_backend
+    dual, single = FIX['settings']['dual_r2r'], FIX['settings']['single']
+    split = inspect.signature(released_mia_split).parameters
+    assert (split['history'].default, split['recent'].default) == (dual['m1_history_frames'], dual['m1_current_frames'])
+    assert (RELEASED.mag_window, RELEASED.mag_frames) == (dual['m2_recent_window'], dual['m2_num_frames'])
+    assert RELEASED.max_tokens == {'mia': dual['request_config_m1']['max_tokens'], 'mag': dual['request_config_m2']['max_tokens'],
+                                   'unified': single['request_config']['max_tokens']}
+    temps = {dual['request_config_m1']['temperature'], dual['request_config_m2']['temperature'], single['request_config']['temperature']}
+    assert temps == {inspect.signature(Route2StepAgent).parameters['temperature'].default}
+    assert inspect.signature(parse_released_actions).parameters['max_actions'].default == dual['action_horizon'] == single['action_horizon']
+    assert dict(RELEASED_ACTION_KEYS) == dual['action_mapping']
+    assert RELEASED.mia_resegmentation is dual['enable_m1_recursive_split']
+    assert released_template(True).mia_resegmentation is RESEG['settings']['enable_m1_recursive_split']
+    assert RELEASED.single_model_jpeg_quality == single['jpeg_quality']
+    for module, served in (('mia', dual['m1_server_model']), ('mag', dual['m2_server_model'])):
+        b = released_backend(module, '/nonexistent', url='http://127.0.0.1:9/v1')
+        assert (b.q, b.endpoint.model) == (dual['jpeg_quality'], served)
+    # the official agent stops on MIA's stop and hands MAG the answer as written: route2step's only released behaviour
+    assert (dual['stop_on_m1_stop_token'], dual['strip_m1_recovering_prefix_for_m2'], dual['enable_m2_recover_limit']) == (True, False, False)
+
+
 # --- the official RxR evaluation's MIA re-segmentation (--enable_m1_recursive_split) -------------------------------
 
 RESEG = CASES['mia_resegmentation']
@@ -207,7 +253,7 @@ def test_resegmentation_decision(case):
             sent.append((messages, len(frames)))
             return REPLIES[case['reply']] if len(sent) == 1 else RESEG['second_mia_reply']
     L = RESEG['length']
-    out = MIA(Scripted(), released_template(True))('Walk into the kitchen and stop by the fridge.', [np.zeros((4, 4, 3), np.uint8)] * L)
+    out = MIA(Scripted(), released_template(True))(INSTRUCTIONS['i00_r2r'], [np.zeros((4, 4, 3), np.uint8)] * L)
     assert len(sent) == case['mia_calls'] and out.frames_used == RESEG['mia'][str(L)]
     assert out.state.stop == (not case['mag_called'])
     if case['mag_called']: assert serialize_state(out.state) == case['mag_sub_instruction']

@@ -472,7 +472,7 @@ def render(off: Official) -> tuple[dict, dict]:
                 'single_actions': as_single.chunk}
         parsing.append(case)
 
-    # --- RxR's one-shot MIA re-segmentation (--enable_m1_recursive_split): recorded, not yet tested
+    # --- RxR's one-shot MIA re-segmentation (--enable_m1_recursive_split)
     rx_mia, rx_h = {}, {}
     for L in range(1, MAX_L + 1):
         keys, h, c = off.dual_schedule(off.rxr, L, 'module1')
@@ -486,7 +486,7 @@ def render(off: Official) -> tuple[dict, dict]:
         if len(st.m1) > 1: case['second_mia_query'] = split_messages(st.m1[1])[1]
         decisions.append(case)
     reseg = {'note': "RxR eval (scripts/eval_qwen2_5_dual_rxr.sh passes --enable_m1_recursive_split): MIA's frames "
-                     "and the one-shot re-segmentation; recorded only, route2step does not implement it yet",
+                     "and the one-shot re-segmentation (route2step: interface.released_template(True), MIA in modules.models)",
              'settings': {k: plain(getattr(off.rxr, k)) for k in ('m1_history_frames', 'm1_current_frames',
                                                                   'history_buffer_size', 'enable_m1_recursive_split')},
              'second_mia_reply': RESEG_SECOND, 'length': PARSE_LENGTH,

@@ -38,7 +38,8 @@ def recovery_thresholds(expert_segment_length: int | None) -> tuple[float, float
     return 2.0, 0.8
 
 def heading_error_deg(pose: Pose, waypoint: Pose) -> float:
-    return math.degrees(angular_distance(pose.heading, waypoint.heading))
+    "d_∠ in degrees, to 1e-6°: a heading one 15° turn off is 15°, not 15.000000000000009° (the thresholds are inclusive)."
+    return round(math.degrees(angular_distance(pose.heading, waypoint.heading)), 6)
 
 def waypoint_reached(pose: Pose, waypoint: Pose, final: bool = False) -> bool:
     "Attempt completion: ≤ 1.5 m and ≤ 45° of the semantic waypoint; the route's goal: ≤ 2.0 m."

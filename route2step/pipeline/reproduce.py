@@ -592,7 +592,7 @@ def record_reproduce(root, cfg: dict, timings: dict, total: float, fresh: bool =
     return write_bench('reproduce' if fresh else 'reproduce_rerun',
                        {'profile': cfg['profile'], 'fresh': fresh, 'lanes': lanes, 'total_seconds': round(total, 1), **extra, **mem,
                         'seconds': timings}, out_dir=Path(root) / cfg['results_dir'] / 'bench',
-                       goals={'total_with_install_seconds': '<= 3600 for embedded, <= 600 for smoke: `make reproduce` on a fresh clone, '
+                       goals={'total_with_install_seconds': '<= 1800 for embedded, <= 600 for smoke: `make reproduce` on a fresh clone of two cores, '
                                                             'its install included'} if fresh else
                              {'total_seconds': 'fast: stages and notebooks whose inputs are unchanged are not recomputed'},
                        notes=('every stage computed (the run started without ' + cfg['run_dir'] + ')') if fresh else
