@@ -21,7 +21,7 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv browser test test-notebooks test-pytest check-sync check-results world reproduce sweep bench mutation data export clean-runs
+.PHONY: help venv system-packages test test-notebooks test-pytest check-sync check-results world reproduce sweep bench mutation data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
@@ -50,11 +50,11 @@ check-sync: venv  ## notebooks clean and route2step/ exactly what they export
 test-notebooks: venv  ## run every library notebook's tests (nbdev_test)
 	$(BIN)/nbdev_test --n_workers 2
 
-test-pytest: venv browser  ## integration and conformance tests in tests/
+test-pytest: venv system-packages  ## integration and conformance tests in tests/
 	$(BIN)/python -m pytest -q -rs --durations=10 tests
 
-browser:  ## Debian's Chromium and its driver for the headless-browser test (apt-get, with sudo when not root), when missing
-	@bash tools/install_browser.sh
+system-packages:  ## Debian's chromium, chromium-driver and openssl for the tests (apt-get, with sudo when not root), when missing
+	@bash tools/install_system_packages.sh
 
 check-results: venv  ## results/ holds no machine paths, and every provenance is a clean commit in this history
 	$(BIN)/python tools/check_results.py

@@ -67,6 +67,18 @@ def test_every_notebook_ran(smoke_run):
     assert f"all {len(nbs)} notebook(s) done" in smoke_run
 
 
+def test_the_smoke_numbers_are_the_pinned_ones(smoke_run):
+    """Every deterministic number of the smoke run (the Qwen2.5-VL backbone) equals tests/golden/smoke_smoke.json: each
+    variant's NE / SR / SPL / nDTW, the module training and gate tables, E-SPA's boundary errors, the corrective sets'
+    counts, the world. A changed one is a reviewed diff: `python tools/smoke_golden.py --profile smoke` rewrites the file
+    and lists what changed."""
+    sys.path.insert(0, str(REPO / 'tools'))
+    from smoke_golden import values, diff
+    pinned = json.loads((REPO / 'tests' / 'golden' / 'smoke_smoke.json').read_text())
+    changed = diff(pinned, values(REPO / 'runs' / 'smoke'))
+    assert not changed, "smoke values differ from tests/golden/smoke_smoke.json:\n  " + "\n  ".join(changed[:40])
+
+
 def test_dataset_statistics(smoke_run):
     from route2step.data import load_split
     df = pd.read_csv(SMOKE / 'tables/dataset_statistics.csv')

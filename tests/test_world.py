@@ -66,3 +66,16 @@ def test_a_second_build_is_a_no_op(world):
     r = subprocess.run([EXE, 'world', '--preset', 'smoke', '--seed', '5', '--out', str(world), '--quiet'], capture_output=True, text=True)
     assert r.returncode == 0
     assert before == {p: p.stat().st_mtime_ns for p in world.rglob('*.json.gz')}
+
+
+def test_the_smoke_world_is_the_pinned_one_on_every_cpu(tmp_path):
+    """What holds across machines, unlike trained numbers: the smoke world (preset smoke, seed 0) built anew gives the
+    episodes, expert paths and true step boundaries pinned in tests/golden/smoke_smoke.json (`world`; hashed to the
+    millimetre by tools/smoke_golden.py)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'tools'))
+    from smoke_golden import world_values, diff
+    r = subprocess.run([EXE, 'world', '--preset', 'smoke', '--seed', '0', '--out', str(tmp_path / 'w'), '--quiet'], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    pinned = json.loads((Path(__file__).resolve().parent / 'golden' / 'smoke_smoke.json').read_text())['world']
+    changed = diff(pinned, world_values(tmp_path / 'w'))
+    assert not changed, "the smoke world differs from tests/golden/smoke_smoke.json:\n  " + "\n  ".join(changed)

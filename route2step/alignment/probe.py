@@ -32,11 +32,15 @@ class MiniLMEncoder:
         self.model = g.load_model(device=device)
         self._cache: dict[str, np.ndarray] = {}
     def encode(self, texts: Sequence[str]) -> np.ndarray:
-        new = [t for t in dict.fromkeys(texts) if t not in self._cache]
-        if new:
-            for t, v in zip(new, self.model.encode(list(new), normalize_embeddings=True, convert_to_numpy=True, show_progress_bar=False)):
-                self._cache[t] = v
+        self.prefetch(texts)
         return np.stack([self._cache[t] for t in texts])
+    def prefetch(self, texts: Sequence[str]) -> None:
+        "Encode the texts not yet cached, in batches of 256 (one call per batch: a scorer asks for many texts one by one)."
+        new = [t for t in dict.fromkeys(texts) if t not in self._cache]
+        for s in range(0, len(new), 256):
+            part = new[s:s + 256]
+            for t, v in zip(part, self.model.encode(part, batch_size=64, normalize_embeddings=True, convert_to_numpy=True, show_progress_bar=False)):
+                self._cache[t] = v
 
 STOP_TOKEN = '[STOP]'
 RECOVERING = 'Recovering:'
@@ -72,6 +76,9 @@ class ProbeQuery:
 def strict_accuracy(queries: Sequence[ProbeQuery], predictions: Sequence[str], encoder) -> dict:
     "Overall and per-kind strict accuracy (percent) with query counts."
     if len(queries) != len(predictions): raise ValueError(f"{len(queries)} queries but {len(predictions)} predictions")
+    if hasattr(encoder, 'prefetch'):                     # every text at once, where the encoder caches (MiniLMEncoder)
+        steps = [t for kind, t in map(parse_prediction, predictions) if kind == 'step']
+        encoder.prefetch(steps + [s for q in queries for s in q.sub_instructions])
     correct, kinds = [], []
     for q, p in zip(queries, predictions):
         kind, idx = match_step(p, q.sub_instructions, encoder)

@@ -258,6 +258,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     if sets and not acc_path.exists(): raise FileNotFoundError(f"{acc_path}: no corrective rollouts (run `route2step rollouts`)")
     key = {'base': base, 'base_sha256': sha256_file(base_dir / 'final' / 'model.safetensors')[:16], 'sets': list(sets),
            'rollouts': json.loads(acc_path.read_text())['key'] if sets else None, 'finetune': V['finetune'], 'seed': st['seed'] * 1000 + seed}
+    if st.get('backbone') == 'recurrent': key['recurrent'] = st['recurrent']      # the loss weights and sizes it trains with
     if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
         return json.loads(h.read_text())
     if is_recurrent_checkpoint(base_dir / 'final'):
