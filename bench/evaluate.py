@@ -3,9 +3,10 @@
   w1_episodes_per_min / w2_episodes_per_min   episodes per minute with 1 and 2 worker processes
   w1_env_steps_per_s / w2_env_steps_per_s     environment steps (agent actions) per second, model calls included
   speedup_2_workers                           w2 / w1 episodes per minute
-The agent is the Route2Step agent (MIA + MAG) with the embedded profile's tiny Qwen2.5-VL checkpoints when they have
-been trained (runs/embedded/models/{mia,mag}/final), else freshly initialised tiny models of the same architecture;
-frames 64x48, 150-step limit, val_unseen of the embedded world.
+The agent is the Route2Step agent (MIA + MAG) on the Qwen2.5-VL backbone, the one of the smoke and paper profiles:
+freshly initialised tiny models of the paper's architecture (throughput does not depend on the weights); frames 64x48,
+150-step limit, val_unseen of the embedded world. The embedded profile's recurrent agent is measured by
+bench/recurrent.py (results/bench/recurrent.json).
 Run: make bench, or python bench/evaluate.py [--episodes 16]."""
 import argparse, tempfile, time
 from functools import partial
@@ -38,14 +39,10 @@ if __name__ == '__main__':
     sp = load_split(world / 'datasets' / 'R2R_embedded' / 'val_unseen' / 'val_unseen.json.gz')
     eps = pick_episodes(sp.episodes, args.episodes)
     tmp = Path(tempfile.mkdtemp())
-    models = root / 'runs' / 'embedded' / 'models'
-    if all((models / m / 'final' / 'config.json').exists() for m in ('mia', 'mag')):
-        mia, mag, kind = models / 'mia' / 'final', models / 'mag' / 'final', 'trained embedded checkpoints'
-    else:
-        from route2step.modules.models import build_tiny, save_checkpoint
-        texts = [e.instruction_text for e in sp.episodes]
-        mia, mag = (save_checkpoint(*build_tiny(texts, 'embedded', seed=s), tmp / n) for s, n in ((0, 'mia'), (1, 'mag')))
-        kind = 'freshly initialised tiny models'
+    from route2step.modules.models import build_tiny, save_checkpoint
+    texts = [e.instruction_text for e in sp.episodes]
+    mia, mag = (save_checkpoint(*build_tiny(texts, 'embedded', seed=s), tmp / n) for s, n in ((0, 'mia'), (1, 'mag')))
+    kind = 'freshly initialised tiny Qwen2.5-VL models (the smoke / paper backbone)'
     make_env = partial(EmbeddedEnv, str(world / 'scene_datasets'), width=64, height=48)
     fig = {'episodes': len(eps), 'max_steps': args.max_steps, 'models': kind}
     for w in (1, 2):
@@ -59,4 +56,4 @@ if __name__ == '__main__':
         fig[f'w{w}_seconds'] = dt
         print(f"{w} worker(s): {fig[f'w{w}_episodes_per_min']:.1f} episodes/min, {fig[f'w{w}_env_steps_per_s']:.1f} env steps/s [{dt:.0f} s]", flush=True)
     fig['speedup_2_workers'] = fig['w2_episodes_per_min'] / fig['w1_episodes_per_min']
-    print(write_bench('evaluate', fig, notes='Route2Step agent (tiny MIA + MAG), embedded world, 2 CPU cores, one torch thread per worker'))
+    print(write_bench('evaluate', fig, notes='Route2Step agent on the Qwen2.5-VL backbone (tiny MIA + MAG, freshly initialised), embedded world, 2 CPU cores, one torch thread per worker; the embedded recurrent agent: recurrent.json'))

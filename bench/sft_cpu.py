@@ -1,6 +1,7 @@
 """Benchmark of tiny MIA and MAG SFT on the CPU (issues: MIA and MAG; embedded agents). Writes results/bench/sft_cpu.json.
 
-Both training paths, in one run on one machine, with the same model (the embedded size, 56x56 frames, 16 frames for
+Both training paths of the Qwen2.5-VL backbone (the smoke and paper profiles; the embedded profile trains the recurrent
+one, bench/recurrent.py), in one run on one machine, with the same tiny model (the tiny size, 56x56 frames, 16 frames for
 MIA and 8 for MAG, batch 32):
   <module>_pixels_samples_per_s     frames rendered, processed and put through the frozen vision tower at every step
                                     (the path without a feature store; random order)
@@ -56,4 +57,4 @@ with tempfile.TemporaryDirectory() as tmp:
         fig[f'{module}_parameters'] = sum(p.numel() for p in model.parameters())
         fs.close()
 print(write_bench('sft_cpu', fig, goals={'mia_speedup': '>= 4', 'mag_speedup': '>= 4'},
-                  notes='tiny embedded-size Qwen2.5-VL, HF Trainer, 2 CPU cores; pixels vs cached tower features, same model, one run'))
+                  notes='the Qwen2.5-VL backbone of the smoke / paper profiles at its tiny size, HF Trainer, 2 CPU cores; pixels vs cached tower features, same model, one run'))
