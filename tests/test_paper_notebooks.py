@@ -189,10 +189,12 @@ def test_module_training_and_configuration(smoke_run):
     assert c.loc['Global batch size', 'code, paper profile (MIA)'] == "32 per device (8 x 4) x the launch's world size"
     assert c.loc['Global batch size', 'paper (MIA and MAG)'] == '128'
     assert_figure('module_training_curves')
-    # the smoke profile's one on-policy round, for MAG and the unified baseline alike (the same budget), counted in MAG's steps
+    # the smoke profile's one on-policy round, for MAG and the unified baseline alike (the same budget)
     r = pd.read_csv(SMOKE / 'tables/on_policy_rounds.csv')
     assert sorted(r.module) == ['mag', 'unified'] and (r['round'] == 1).all() and (r.states > 0).all() and (r.episodes > 0).all()
-    assert t.loc['MAG', 'steps'] == 6 + 2 and t.loc['MAG', 'on_policy_rounds'] == 1 and t.loc['MIA', 'on_policy_rounds'] == 0
+    # module_training gives MAG's steps before its rounds (its caption says so); the round's own budget is in on_policy_rounds
+    assert t.loc['MAG', 'steps'] == 6 and t.loc['MAG', 'on_policy_rounds'] == 1 and t.loc['MIA', 'on_policy_rounds'] == 0
+    assert (r.budget == '2 steps').all()
 
 
 def test_level_separation_tables(smoke_run):
@@ -456,7 +458,8 @@ def test_reproduce_records_its_timings(smoke_run):
     b = max(recs, key=lambda r: r['created_utc'])           # this run's: a fresh one writes reproduce.json, a rerun reproduce_rerun.json
     f = b['figures']
     assert f['profile'] == 'smoke' and f['total_seconds'] > 0 and f['peak_rss_mib'] > 0
-    assert {'world', 'rollouts', 'evaluate', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
+    # one entry per stage as the scheduler ran it: evaluate is one stage per variant, and its checks stage
+    assert {'world', 'rollouts', 'evaluate checks', 'evaluate level_separated', 'trials', 'notebook level_separation', 'notebook real_world'} <= set(f['seconds'])
     # which record this run wrote follows from how it started (each kind is pinned in tests/test_reproduce_record.py)
     assert b['benchmark'] == ('reproduce' if f['fresh'] else 'reproduce_rerun')
     assert list(b['goals']) == (['total_with_install_seconds'] if f['fresh'] else ['total_seconds'])
