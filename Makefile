@@ -59,7 +59,7 @@ system-packages:  ## Debian's chromium, chromium-driver and openssl for the test
 check-results: venv  ## results/ holds no machine paths, and every provenance is a clean commit in this history
 	$(BIN)/python tools/check_results.py
 
-test: check-sync check-results test-notebooks test-pytest  ## everything CI runs
+test: system-packages check-sync check-results test-notebooks test-pytest  ## everything CI runs (the system packages first, so a missing one stops it before any test)
 
 world: venv  ## build the embedded world of PROFILE into runs/PROFILE/world (fast when already built)
 	$(BIN)/route2step world --profile $(PROFILE)
