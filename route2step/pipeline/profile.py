@@ -115,8 +115,8 @@ def profile_schema():
         'noisy_expert': section('NoisyExpert', keyword_fields(sft.noisy_expert_samples, OPTION_FIELDS['noisy_expert']), "DART-style noisy expert rollouts."),
         'wall_contact': section('WallContact', keyword_fields(sft.wall_contact_samples, OPTION_FIELDS['wall_contact']), "States pressed against a wall."),
     }
-    OnPolicy = section('OnPolicy', {k: (a, d, {'ge': 0, 'lt': 1, 'description': 'a share in [0, 1)'} if k == 'expert_share' else Pos)
-                                    for k, (a, d) in dataclass_fields(on_policy.OnPolicySettings).items()},
+    OnPolicy = section('OnPolicy', {k: (a, d) if a is bool else (a, d, {'ge': 0, 'lt': 1, 'description': 'a share in [0, 1)'} if k == 'expert_share' else Pos)
+                                    for k, (a, d) in dataclass_fields(on_policy.OnPolicySettings).items()},      # a switch (fixed_episodes) is true or false
                        "On-policy rounds (route2step.navigation.on_policy).")
     opt_fields = {k: (Optional[m], None) for k, m in options.items()}
     module_fields = {**train, 'base_model': (Optional[str], None), 'stride': (int, 1, Pos),
