@@ -11,11 +11,15 @@ HEAVY = ('torch', 'transformers', 'peft', 'open_clip', 'panda3d', 'trimesh', 'em
          'sentence_transformers', 'nbdev', 'fastcore', 'scipy')
 
 
+# the modules that are an extra's own code (an nn.Module's definition), each imported only where that code is used
+EXTRA_MODULES = {'route2step.modules.cma': 'torch'}
+
+
 def test_importing_every_module_loads_no_heavy_dependency():
     code = textwrap.dedent(f"""
         import importlib, pkgutil, sys, route2step
         for m in pkgutil.walk_packages(route2step.__path__, 'route2step.'):     # the subpackages' modules too
-            importlib.import_module(m.name)
+            if m.name not in {sorted(EXTRA_MODULES)!r}: importlib.import_module(m.name)
         print(','.join(sorted(h for h in {HEAVY!r} if h in sys.modules)))
     """)
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True).stdout.strip()

@@ -8,9 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import torch
-from torch import nn
-from torch.nn import functional as F
+try:
+    import torch
+    from torch import nn
+    from torch.nn import functional as F
+except ImportError as e:                     # this module is the models extra's code: imported only where a policy is built
+    raise ImportError("route2step.modules.cma defines the recurrent policy in torch: pip install 'route2step[models]'") from e
 
 from .recurrent import RecurrentConfig, N_ACTIONS
 
