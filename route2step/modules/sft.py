@@ -460,10 +460,12 @@ def train_sft(model, processor, samples, frame_source: FrameSource, out_dir, con
         m = trainer.model
         if config.lora: m = m.merge_and_unload()
         m.save_pretrained(final); processor.save_pretrained(final)
-        (out / 'history.json').write_text(json.dumps({'history': trainer.state.log_history, 'counts': counts, 'seconds': secs,
-                                                       'world_size': args.world_size, 'samples': len(ds),
-                                                       'samples_per_s': config.max_steps * config.batch_size * config.grad_accum * args.world_size / max(secs, 1e-9),
-                                                       'config': asdict(config)}, indent=1))
+        from route2step.core import atomic_write
+        with atomic_write(out / 'history.json') as f:      # whole or absent: another rank never reads half a file
+            f.write(json.dumps({'history': trainer.state.log_history, 'counts': counts, 'seconds': secs,
+                                'world_size': args.world_size, 'samples': len(ds),
+                                'samples_per_s': config.max_steps * config.batch_size * config.grad_accum * args.world_size / max(secs, 1e-9),
+                                'config': asdict(config)}, indent=1))
     trainer.accelerator.wait_for_everyone()              # no rank returns before rank 0 has written the checkpoint
     return {'final': final, 'history': hist, 'counts': counts, 'seconds': secs, 'world_size': args.world_size}
 

@@ -139,6 +139,7 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
     from route2step.modules.sft import (TrainConfig, cache_sample_features, profile_feature_store, setting_field, stage_samples, stage_settings,
                                 train_sft, training_data_key, write_samples)
     from route2step.modules.vision import tower_path
+    from route2step.core import atomic_write
     root = Path(root)
     st = stage_settings(cfg, module)
     if max_steps is not None: st['train']['max_steps'] = max_steps
@@ -176,10 +177,11 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
                     features=features)
     fs.close()
     parameters = sum(p.numel() for p in model.parameters())
+    if not main_rank: return res                           # only rank 0 reads and writes history.json
     h = json.loads(done.read_text()) if done.exists() else {}
-    if h and main_rank:
+    if h:
         h.update({'stage': key, **data_key, 'parameters': parameters})
-        done.write_text(json.dumps(h, indent=1))
+        with atomic_write(done) as f: f.write(json.dumps(h, indent=1))
     if op is not None and not distributed: h = run_on_policy_rounds(root, cfg, module, out, progress=progress)
     elif op is not None and main_rank:
         print(f"{module}: expert-path training done; its sft.on_policy rounds run in one process: run `route2step train "
