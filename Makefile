@@ -1,5 +1,5 @@
 # route2step: every command sets itself up (creates .venv and installs what it needs) and is idempotent.
-#   make test        notebooks clean + package in sync, nbdev_test, pytest
+#   make test        notebooks clean + package in sync, results/ and layering checks, nbdev_test, pytest
 #   make reproduce   the profile's world, then every paper notebook through papermill (PROFILE=embedded | smoke | paper)
 #   make world       only the embedded world of PROFILE (procedural houses + R2R-CE-format splits)
 #   make bench       benchmarks -> results/bench/<name>.json
@@ -21,7 +21,7 @@ PIP     := $(BIN)/python -m pip --disable-pip-version-check --quiet
 # pip's build-backend chatter is not ours to show
 PIPLOG  := $(VENV)/pip-install.log
 
-.PHONY: help venv system-packages test test-notebooks test-pytest check-sync check-results world reproduce sweep bench mutation data export clean-runs
+.PHONY: help venv system-packages test test-notebooks test-pytest check-sync check-results check-layers world reproduce sweep bench mutation data export clean-runs
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | sed -E 's/:.*## /\t/' | column -t -s $$'\t'
@@ -59,7 +59,10 @@ system-packages:  ## Debian's chromium, chromium-driver and openssl for the test
 check-results: venv  ## results/ holds no machine paths, and every provenance is a clean commit in this history
 	$(BIN)/python tools/check_results.py
 
-test: system-packages check-sync check-results test-notebooks test-pytest  ## everything CI runs (the system packages first, so a missing one stops it before any test)
+check-layers: venv  ## no function below pipeline/ newly takes the profile, no file over 700 lines (tools/check_layers.py; its baseline only shrinks)
+	$(BIN)/python tools/check_layers.py
+
+test: system-packages check-sync check-results check-layers test-notebooks test-pytest  ## everything CI runs (the system packages first, so a missing one stops it before any test)
 
 world: venv  ## build the embedded world of PROFILE into runs/PROFILE/world (fast when already built)
 	$(BIN)/route2step world --profile $(PROFILE)

@@ -66,7 +66,7 @@ def robot(idx, url, world, deadline, out, token=None):
 def misbehaving(url, world, out, token=None):
     "A robot that vanishes mid-trial, and one that sends malformed requests inside a live trial."
     import httpx
-    from route2step.deployment.deploy import encode_jpeg
+    from route2step.deployment.limits import encode_jpeg
     rng = np.random.default_rng(0)
     frame = encode_jpeg((rng.random((96, 128, 3)) * 255).astype(np.uint8))
     rec = {'vanished': None, 'rejections': [], 'errors': [], 'unauthenticated': []}
@@ -102,7 +102,7 @@ def free_port():
 
 
 def run(n_robots, seconds, root, world, models, tmp, ttl=3.0, auth=False):
-    from route2step.deployment.deploy import read_trials, check_trial_log, trial_log_paths
+    from route2step.deployment.trial_logs import read_trials, check_trial_log, trial_log_paths
     import secrets
     tag = f"{n_robots}{'-auth' if auth else ''}"
     token = secrets.token_urlsafe(32) if auth else None

@@ -39,7 +39,9 @@ class Walker:
 
 def child(port, log_dir, token, sessions=64):
     "The server process: serve() over the scripted agent until SIGINT/SIGTERM."
-    from route2step.deployment.deploy import ServerConfig, Tokens, serve
+    from route2step.deployment.limits import ServerConfig
+    from route2step.deployment.auth import Tokens
+    from route2step.deployment.deploy import serve
     cfg = ServerConfig(log_dir=str(log_dir), max_sessions=sessions, max_sessions_per_token=sessions, request_header_timeout_s=2.0)
     reg = serve(Walker, cfg, method='scripted', port=port, tokens=Tokens([token]))
     print(f'stopped; {reg.trials_logged} trial(s) logged, {reg.rejects_logged} request(s) refused', flush=True)
@@ -82,7 +84,7 @@ def folder_bytes(d):
 
 def log_flood(tmp, n=10_000):
     import httpx
-    from route2step.deployment.deploy import new_token
+    from route2step.deployment.auth import new_token
     logs = tmp / 'flood'; srv = Server(logs, new_token(), tmp, 'flood')
     before, out_before = folder_bytes(logs), srv.out.stat().st_size
     hostile = ['/sessions/%0Aroute2step%20deploy:%20refused%20nothing%0A/frames', '/sessions/%1B[31mred%1B[0m%1B[2J',
@@ -113,7 +115,8 @@ def maximal_jpeg(w, h, quality, seed=0):
 
 def frame_memory(tmp, n=32):
     import httpx
-    from route2step.deployment.deploy import ServerConfig, new_token
+    from route2step.deployment.limits import ServerConfig
+    from route2step.deployment.auth import new_token
     cfg = ServerConfig()
     srv = Server(tmp / 'memory', new_token(), tmp, 'memory')
     q = 95
@@ -143,7 +146,7 @@ def frame_memory(tmp, n=32):
 
 def retried_opens(tmp, rounds=20, n=32):
     import httpx
-    from route2step.deployment.deploy import new_token
+    from route2step.deployment.auth import new_token
     srv = Server(tmp / 'opens', new_token(), tmp, 'opens')
     created = []
     for r in range(rounds):
@@ -164,7 +167,9 @@ def retried_opens(tmp, rounds=20, n=32):
 
 def crash_recovery(tmp, k=5):
     import httpx
-    from route2step.deployment.deploy import check_trial_log, encode_jpeg, new_token, read_trials, trial_log_paths
+    from route2step.deployment.limits import encode_jpeg
+    from route2step.deployment.trial_logs import check_trial_log, read_trials, trial_log_paths
+    from route2step.deployment.auth import new_token
     logs, token = tmp / 'crash', new_token()
     srv = Server(logs, token, tmp, 'crash')
     frame = encode_jpeg(np.zeros((48, 64, 3), np.uint8))
@@ -189,7 +194,7 @@ def crash_recovery(tmp, k=5):
 
 def slow_clients(tmp, n=50):
     import httpx
-    from route2step.deployment.deploy import new_token
+    from route2step.deployment.auth import new_token
     srv = Server(tmp / 'slow', new_token(), tmp, 'slow')
     held = []
     for _ in range(n):
@@ -208,7 +213,8 @@ def slow_clients(tmp, n=50):
 def schema_fuzz(tmp, max_examples=1100):
     "Schemathesis, every check, against the live server with its token (the same settings as tests/test_deploy_fuzz.py)."
     import schemathesis
-    from route2step.deployment.deploy import check_trial_log, new_token, trial_log_paths
+    from route2step.deployment.trial_logs import check_trial_log, trial_log_paths
+    from route2step.deployment.auth import new_token
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'tests'))
     from test_deploy_fuzz import EXPECTED, run_schema
     srv = Server(tmp / 'fuzz', new_token(), tmp, 'fuzz', sessions=100_000)

@@ -171,10 +171,11 @@ def cmd_sweep(args) -> int:
     return 0
 
 def cmd_serve(args) -> int:
-    from route2step.deployment.deploy import CONFIG_HELP, serve_profile
-    serve_profile(*repo_and_profile(args), method=args.method, models=args.models, host=args.host, port=args.port,
-                  log_dir=args.log_dir, token_file=args.token_file, no_auth=args.no_auth, ssl_certfile=args.ssl_certfile,
-                  ssl_keyfile=args.ssl_keyfile, log_level=args.log_level, **{k: getattr(args, k) for k in CONFIG_HELP})
+    from route2step.deployment.limits import CONFIG_HELP
+    from route2step.pipeline.stages import run_serve
+    run_serve(*repo_and_profile(args), method=args.method, models=args.models, host=args.host, port=args.port,
+              log_dir=args.log_dir, token_file=args.token_file, no_auth=args.no_auth, ssl_certfile=args.ssl_certfile,
+              ssl_keyfile=args.ssl_keyfile, log_level=args.log_level, **{k: getattr(args, k) for k in CONFIG_HELP})
     return 0
 
 def cmd_robot(args) -> int:
@@ -442,7 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
     se.add_argument('--no-auth', action='store_true', help='no token needed (only with --host 127.0.0.1)')
     se.add_argument('--ssl-certfile', help='TLS certificate (PEM): serve HTTPS'); se.add_argument('--ssl-keyfile', help='its private key (PEM)')
     from dataclasses import fields as _fields
-    from route2step.deployment.deploy import ServerConfig as _SC, CONFIG_HELP as _help
+    from route2step.deployment.limits import ServerConfig as _SC, CONFIG_HELP as _help
     _flag = {'session_ttl_s': '--ttl', 'verdict_ttl_s': '--verdict-ttl'}
     for f in _fields(_SC):
         if f.name in _help:

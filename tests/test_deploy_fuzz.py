@@ -11,8 +11,11 @@ pytest.importorskip('fastapi')
 from schemathesis.engine import events, from_schema
 
 from route2step.core import MOVE_FORWARD, STOP
-from route2step.deployment.deploy import (ServerConfig, TrialRegistry, Tokens, create_app, new_token, check_trial_log, read_trials,
-                               read_trial_log, trial_log_paths)
+from route2step.deployment.limits import ServerConfig
+from route2step.deployment.trial_logs import check_trial_log, read_trials, read_trial_log, trial_log_paths
+from route2step.deployment.auth import Tokens, new_token
+from route2step.deployment.sessions import TrialRegistry
+from route2step.deployment.deploy import create_app
 
 # schemathesis's default expected statuses of its positive-data check (a 5xx is failed by its not_a_server_error check)
 POSITIVE = ['2xx', '3xx', '401', '403', '404', '409', '429', '5xx']

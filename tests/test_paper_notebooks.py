@@ -308,7 +308,7 @@ def test_real_world_tables(smoke_run):
     sc = pd.read_csv(SMOKE / 'tables/realworld_controlled_simulated.csv')
     assert list(sc.columns) == ['Metric', 'frozen unified', 'frozen unified +MIA', 'Route2Step']
     assert all(v.endswith('/ 1') for v in sc.iloc[0, 1:])
-    from route2step.deployment.deploy import check_trial_log
+    from route2step.deployment.trial_logs import check_trial_log
     logs = [f for f in (REPO / 'runs/smoke/deploy').glob('*/*.jsonl') if f.name not in ('trials.jsonl', 'rejects.jsonl')]
     assert len(logs) >= 5 and all(check_trial_log(f) == [] for f in logs)
     assert_figure('realworld_simulated_progress')
@@ -318,7 +318,7 @@ def test_serve_and_robot_commands(smoke_run, tmp_path):
     """The deployment server started with one command, a simulated robot running trials against it, and a clean stop."""
     import signal, socket, time
     import httpx
-    from route2step.deployment.deploy import check_trial_log, read_trials
+    from route2step.deployment.trial_logs import check_trial_log, read_trials
     with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
     url = f'http://127.0.0.1:{port}'
     import secrets
@@ -377,7 +377,8 @@ def test_serve_recovers_a_killed_trial_and_stops_on_sigterm(smoke_run, tmp_path)
     import secrets, signal, socket
     import httpx
     import numpy as np
-    from route2step.deployment.deploy import check_trial_log, encode_jpeg, read_trial_log, read_trials
+    from route2step.deployment.limits import encode_jpeg
+    from route2step.deployment.trial_logs import check_trial_log, read_trial_log, read_trials
     with socket.socket() as s: s.bind(('127.0.0.1', 0)); port = s.getsockname()[1]
     token = secrets.token_urlsafe(32)
     env, H = {**os.environ, 'ROUTE2STEP_TOKEN': token}, {'Authorization': f'Bearer {token}'}

@@ -203,7 +203,7 @@ def run_trial(http, driver: RobotDriver, instruction: str, *, task_id: str = '',
               max_steps: int = 500, jpeg_quality: int = 90, retries: int = 3, backoff_s: float = 0.2, end: bool = True,
               on_frame=None) -> TrialResult:
     "One trial through the deployment server at `http`'s base URL (see above); `on_frame(reply, latency_ms)` sees every reply."
-    from route2step.deployment.deploy import encode_jpeg
+    from route2step.deployment.limits import encode_jpeg
     import uuid
     opened, _ = _post(http, '/sessions', json={'instruction': instruction, 'task_id': task_id, 'robot_id': robot_id,
                                                 'metadata': dict(metadata or {}), 'client_token': uuid.uuid4().hex},
@@ -245,7 +245,7 @@ def run_trial(http, driver: RobotDriver, instruction: str, *, task_id: str = '',
 def client_token(token_file=None, environ=None) -> str | None:
     "The token a robot sends: the first of `token_file`, else $ROUTE2STEP_TOKEN, else None (a server without tokens)."
     import os
-    from route2step.deployment.deploy import TOKEN_ENV, read_tokens, check_token
+    from route2step.deployment.auth import TOKEN_ENV, read_tokens, check_token
     env = os.environ if environ is None else environ
     if token_file: return read_tokens(token_file)[0]
     t = env.get(TOKEN_ENV, '').strip()
@@ -297,7 +297,9 @@ def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Pat
     from route2step.world.embedded import EmbeddedEnv
     from route2step.layout import run_layout
     from route2step.alignment.sources import split_and_alignments
-    from route2step.deployment.deploy import BackgroundServer, ServerConfig, load_agent_factory, read_trials
+    from route2step.deployment.limits import ServerConfig
+    from route2step.deployment.trial_logs import read_trials
+    from route2step.deployment.deploy import BackgroundServer, load_agent_factory
     P, D = run_layout(root, cfg), deploy_settings(cfg)
     if P.world is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the simulated trials run in the profile's embedded world, and it has no 'world:' section")
     s, sensor = profile_settings(cfg).sft, profile_settings(cfg).sensor

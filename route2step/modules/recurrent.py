@@ -31,7 +31,7 @@ __all__ = ['BACKBONES', 'MODEL_TYPE', 'MODULE_KINDS', 'N_ACTIONS', 'NO_ACTION', 
            'batch_loss', 'epoch_batches', 'training_steps', 'train_recurrent', 'save_recurrent',
            'is_recurrent_checkpoint', 'load_recurrent', 'EpisodeTrack', 'StepRequest', 'resize_frame', 'step_tracks',
            'Lockstep', 'choose', 'RecurrentModule', 'RecurrentMAG', 'RecurrentUnified', 'RecurrentMIA', 'load_module',
-           'sequence_probabilities', 'recurrent_settings']
+           'sequence_probabilities']
 
 # %% ../../nbs/34_recurrent.ipynb #74d2e1c1
 BACKBONES = ('qwen2_5_vl', 'recurrent')
@@ -695,8 +695,3 @@ def sequence_probabilities(net, seqs: SequenceSet, rows: np.ndarray, features: n
             x = x.softmax(-1).numpy()
             out += [x[j, :n] for j, n in enumerate(seqs.lengths[idx])]
     return out
-
-def recurrent_settings(cfg) -> RecurrentSettings:
-    "The checked profile's `sft.recurrent` as `RecurrentSettings`."
-    from route2step.layout import profile_settings
-    return RecurrentSettings(**profile_settings(cfg).sft.recurrent.model_dump())

@@ -262,7 +262,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
     if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
         return json.loads(h.read_text())
     if is_recurrent_checkpoint(base_dir / 'final'):
-        from route2step.modules.recurrent import load_sequences, load_recurrent, train_recurrent, recurrent_settings
+        from route2step.modules.recurrent import load_sequences, load_recurrent, train_recurrent, RecurrentSettings
         from route2step.pipeline.stages import recurrent_features
         corrective = {k: load_sequences(P.rollouts / f'{k}.npz') for k in sets}
         seqs = correction_sequences(load_sequences(base_dir / 'sequences.npz'), corrective, sets)
@@ -272,7 +272,7 @@ def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force
             config = correction_config(TrainConfig(seed=st['seed'], **st['train']), V['finetune'], seed=key['seed'])
             import shutil
             shutil.rmtree(out / 'final', ignore_errors=True)
-            hist = train_recurrent(load_recurrent(base_dir / 'final', base), seqs, rows, ff.array, out, config, recurrent_settings(cfg), progress=progress)
+            hist = train_recurrent(load_recurrent(base_dir / 'final', base), seqs, rows, ff.array, out, config, RecurrentSettings(**profile_settings(cfg).sft.recurrent.model_dump()), progress=progress)
         finally: ff.frame_source.close()
         hist.update({'key': key, 'correction_samples': sum(corrective[k].n_states for k in sets), 'correction_targets': sum(corrective[k].targets() for k in sets),
                      'replay_samples': seqs.n_states - sum(corrective[k].n_states for k in sets)})

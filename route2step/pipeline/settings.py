@@ -87,8 +87,9 @@ def training_configuration(root, cfg: dict, module: str) -> dict[str, str]:
     from route2step.navigation.variants import finetune_config, correction_config, variant_settings
     s, t = stage_settings(cfg, module), expert_path_config(cfg, module)
     if s.get('backbone') == 'recurrent':                  # the recurrent backbone trains in one process on the CPU (modules.recurrent)
-        from route2step.modules.recurrent import recurrent_settings
-        r = recurrent_settings(cfg)
+        from route2step.modules.recurrent import RecurrentSettings
+        from route2step.layout import profile_settings
+        r = RecurrentSettings(**profile_settings(cfg).sft.recurrent.model_dump())
         unit = 'steps of one sub-instruction' if module == 'mag' else 'episodes'
         return {'Base model': f"recurrent CMA policy (hidden {r.hidden}), from scratch, over the pretrained frame encoder",
                 'Vision transformer': 'Frozen (the vision stage\'s frame encoder; every layer above it trained)',

@@ -19,7 +19,7 @@ from .profile import Profile, as_profile
 __all__ = ['run_world', 'run_encoder', 'load_profile_encoder', 'run_espa', 'run_perturb', 'train_stage', 'recurrent_features',
            'sequences_key', 'run_sequences', 'train_recurrent_stage', 'run_vision', 'run_train', 'run_rollouts',
            'run_variants', 'episode_videos', 'profile_on_world', 'recovering_detection_table', 'run_new_houses',
-           'run_evaluate', 'run_transfer', 'records_run_profile', 'run_video', 'run_report', 'run_trials']
+           'run_evaluate', 'run_transfer', 'records_run_profile', 'run_video', 'run_report', 'run_trials', 'run_serve']
 
 # %% ../../nbs/85_stages.ipynb #d1814938
 def run_world(root, cfg: Profile | None = None, *, preset: str | None = None, seed: int | None = None, out=None,
@@ -251,13 +251,13 @@ def train_recurrent_stage(root, cfg: Profile, module: str, *, out_dir=None, forc
     "`train_stage` for the recurrent backbone (see above); the stage's history."
     cfg = as_profile(cfg)
     import json
-    from route2step.modules.recurrent import (RecurrentConfig, build_recurrent, build_vocab, train_recurrent, recurrent_settings,
+    from route2step.modules.recurrent import (RecurrentConfig, build_recurrent, build_vocab, train_recurrent, RecurrentSettings,
                                               load_sequences, save_sequences)
     from route2step.modules.sft import TrainConfig, stage_settings
     from route2step.navigation.on_policy import on_policy_settings, rounds_done, recurrent_rounds
     from route2step.alignment.sources import load_profile_split, split_alignments, model_env_factory
     root, L = Path(root), run_layout(root, cfg)
-    st, settings, op = stage_settings(cfg, module), recurrent_settings(cfg), on_policy_settings(cfg, module)
+    st, settings, op = stage_settings(cfg, module), RecurrentSettings(**cfg.settings.sft.recurrent.model_dump()), on_policy_settings(cfg, module)
     out = Path(out_dir) if out_dir else L.models / module
     seq_path = L.sequences / f'{module}.npz'
     if not seq_path.exists() or json.loads((L.sequences / f'{module}.key.json').read_text()) != sequences_key(root, cfg, module):
@@ -564,9 +564,20 @@ def run_trials(root, cfg: Profile, *, progress: bool = True) -> dict[str, Path]:
     "Run the profile's simulated real-world trials; prints each method's successes. {method: trial-log folder}."
     cfg = as_profile(cfg)
     from route2step.deployment.robot import simulated_trials
-    from route2step.deployment.deploy import read_trials
+    from route2step.deployment.trial_logs import read_trials
     out = simulated_trials(root, cfg, progress=progress)
     for method, d in out.items():
         ends = [e for e in read_trials(d) if e['outcome'] in ('success', 'failure')]
         print(f"trials {method}: {sum(e['outcome'] == 'success' for e in ends)}/{len(ends)} successful -> {shown(d, root)}")
     return out
+
+def run_serve(root, cfg: Profile, *, method: str = 'level_separated', models=None, log_dir=None, **server):
+    """`route2step serve`: serve `method` of the profile (`deploy.serve_checkpoints`) with its checkpoints (or `models`), its
+    `sft:` frame size and interface template, and the trial logs in `<run_dir>/deploy/served/<method>/` (or `log_dir`);
+    `server`: the host, port, authentication, TLS and `ServerConfig` limits. Blocks until stopped; the registry of what was logged."""
+    cfg = as_profile(cfg)
+    from route2step.deployment.deploy import serve_checkpoints
+    from route2step.layout import profile_settings
+    s, L = profile_settings(cfg).sft, run_layout(root, cfg)
+    return serve_checkpoints(under(root, models) if models else L.models, under(root, log_dir) if log_dir else L.deploy / 'served' / method,
+                             method=method, template=s.template, frame_width=s.frame_width, frame_height=s.frame_height, **server)
