@@ -46,7 +46,7 @@ def agent_throughput(root: Path, episodes: int, lockstep: int, rollouts: bool) -
     import torch
     torch.set_num_threads(1)
     from route2step.pipeline.profile import load_profile
-    from route2step.alignment.sources import split_and_alignments, model_env_factory
+    from route2step.pipeline.sources import split_and_alignments, model_env_factory
     from route2step.navigation.variants import pick_episodes
     from route2step.navigation.evaluate import evaluate
     from route2step.navigation.agent import Route2StepAgent
@@ -120,7 +120,7 @@ for kind in ('mia', 'mag'):
         if i >= 2: t += time.perf_counter() - t0
     out[f'train_{kind}_states_per_s_per_core'] = sum(len(q) for q in seqs) * 8 / t
 from route2step.pipeline.profile import load_profile
-from route2step.alignment.sources import split_and_alignments, model_env_factory
+from route2step.pipeline.sources import split_and_alignments, model_env_factory
 from route2step.navigation.variants import pick_episodes
 from route2step.navigation.evaluate import evaluate
 from route2step.navigation.agent import Route2StepAgent

@@ -16,7 +16,7 @@ dataset_roots:
 # val_unseen's English subset holds 3,669 episodes; the 99 of scene oLBMNvg9in8 have an unreachable goal and are excluded
 # (metrics: excluded, counted), leaving the paper's 3,570. Tables 1 (RxR-CE val_unseen) and 4 (Landmark-RxR) read these;
 # a dataset whose files are absent leaves its rows out with a note naming the files looked for (data_manifests/rxr_ce.yaml,
-# landmark_rxr.yaml). Training (sft.stage_samples) reads both, as the paper: R2R-CE's train split with E-SPA's alignments,
+# landmark_rxr.yaml). Training (training.stage_samples) reads both, as the paper: R2R-CE's train split with E-SPA's alignments,
 # then RxR-CE's English guide train episodes with Landmark-RxR's train sub-paths mapped onto them as the steps (ids
 # prefixed rxr-); with rxr listed, `route2step train` stops with the files it looked for when RxR's train files are absent.
 datasets: [r2r, rxr]

@@ -15,7 +15,7 @@ files:
   - path: val_unseen/val_unseen_guide.json.gz
   - path: val_unseen/val_unseen_guide_gt.json.gz
 notes: |
-  Read by route2step.alignment.sources with dataset 'rxr' (configs/paper.yaml datasets: [r2r, rxr]): the English guide episodes
+  Read by route2step.pipeline.sources with dataset 'rxr' (configs/paper.yaml datasets: [r2r, rxr]): the English guide episodes
   (en-US, en-IN; VLN-CE's rxr_vlnce_english_task.yaml), 3,669 of val_unseen. The paper evaluates on the 3,570 of them whose goal is reachable: the 99 episodes of scene
   oLBMNvg9in8 have an infinite geodesic distance and are excluded (route2step.metrics excludes and counts them).
   The released guide gt uses 30-degree turns; the paper re-executes trajectories in the 15-degree action space.

@@ -179,7 +179,7 @@ def cmd_serve(args) -> int:
     return 0
 
 def cmd_robot(args) -> int:
-    from route2step.deployment.robot import drive_robot
+    from route2step.pipeline.outputs import drive_robot
     root, cfg = repo_and_profile(args) if args.driver == 'sim' else (None, None)
     failed = drive_robot(args.server, driver=args.driver, root=root, cfg=cfg, trials=args.trials, token_file=args.token_file,
                          ca_file=args.ca_file, timeout=args.timeout, split=args.split, episode=args.episode,

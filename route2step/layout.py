@@ -14,9 +14,8 @@ from typing import Any, Mapping
 from .provenance import find_repo_root
 
 # %% auto #0
-__all__ = ['RUN_PROFILE_NOTE', 'under', 'shown', 'RunLayout', 'world_settings', 'world_dir', 'run_layout', 'profile_path',
-           'profile_settings', 'expand_env', 'config_dir', 'available_profiles', 'read_profile', 'RunProfile',
-           'note_run_profile', 'records_profile']
+__all__ = ['RUN_PROFILE_NOTE', 'under', 'shown', 'RunLayout', 'expand_env', 'config_dir', 'available_profiles', 'read_profile',
+           'RunProfile', 'note_run_profile', 'records_profile']
 
 # %% ../nbs/09_layout.ipynb #8fcf3f45
 def under(root, p) -> Path:
@@ -98,44 +97,6 @@ class RunLayout:
         "The final checkpoint of `name` ('mia', 'mag+A', 'unified+SG', ...)."
         return self.models / name / 'final'
 
-def world_settings(cfg: dict) -> dict | None:
-    "The profile's `world` section ({preset, seed, out}, defaults filled in), or None when the profile has no embedded world."
-    w = cfg.get('world')
-    if not w: return None
-    return {'preset': w.get('preset') or cfg.get('profile'), 'seed': int(w.get('seed') or 0), 'out': w.get('out') or f"runs/{cfg['profile']}/world"}
-
-def world_dir(root, cfg: dict) -> Path | None:
-    "The profile's embedded world folder (`world.out`, left out: `runs/<profile>/world`) under `root`, or None without a world."
-    w = world_settings(cfg)
-    return under(root, w['out']) if w else None
-
-def run_layout(root, cfg: dict) -> RunLayout:
-    "The `RunLayout` of profile `cfg` with its relative paths under the repository `root`."
-    where = cfg.get('_path') or cfg.get('profile') or 'profile'
-    if not cfg.get('run_dir'): raise ValueError(f"{where}: the profile has no 'run_dir', so its run has no folder")
-    enc = ((cfg.get('espa') or {}).get('encoder') or {}).get('out')
-    return RunLayout(run=under(root, cfg['run_dir']), results=under(root, cfg['results_dir']) if cfg.get('results_dir') else None,
-                     world=world_dir(root, cfg), encoder=under(root, enc) if enc else None)
-
-def profile_path(root, cfg, field: str, value, what: str) -> Path:
-    """The path profile field `field` (its dotted path) names, under `root`; when nothing is there, a FileNotFoundError
-    that names the profile file, the field, the path and `what` should be there."""
-    p = under(root, value)
-    if not p.exists():
-        where = cfg.get('_path') or cfg.get('profile') or 'profile'
-        raise FileNotFoundError(f"{where}: {field}: {p} does not exist ({what})")
-    return p
-
-def profile_settings(cfg):
-    """The typed settings of a checked profile (`pipeline.profile.Profile.settings`, every default filled in): what the
-    modules read a setting from. A plain mapping is refused, naming how to check it."""
-    s = getattr(cfg, 'settings', None)
-    if s is None:
-        where = (cfg.get('_path') or cfg.get('profile') or 'profile') if isinstance(cfg, dict) else type(cfg).__name__
-        raise TypeError(f"{where}: a plain mapping, not a checked profile; read a profile with "
-                        "route2step.pipeline.profile.load_profile, or check a mapping with as_profile / profile_from")
-    return s
-
 # %% ../nbs/09_layout.ipynb #3711f76f
 _ENV_RE = re.compile(r'\$\{([A-Za-z_][A-Za-z0-9_]*)(?::-([^}]*))?\}')
 
@@ -196,17 +157,17 @@ def _sha256(p: Path) -> str:
     import hashlib
     return hashlib.sha256(p.read_bytes()).hexdigest()
 
-def note_run_profile(root, cfg: dict, *, world=None, run=None) -> Path:
-    """Write `<run_dir>/route2step-profile.json` naming the profile `cfg` of this run (see above); its path. With `world`
-    (another generated world) the note goes to that evaluation's run folder `run` and names the world too."""
+def note_run_profile(root, run, profile: str, profile_file=None, *, world=None) -> Path:
+    """Write `<run>/route2step-profile.json` naming the profile of this run (its name `profile`, read from `profile_file`,
+    see above); its path. `run` is the profile's run folder, or with `world` (another generated world) that evaluation's
+    run folder, and the note names the world too."""
     import json
     from route2step.core import atomic_write
-    L = run_layout(root, cfg)
-    src = Path(cfg['_path']) if cfg.get('_path') else None
-    note = {'profile': cfg['profile'], 'path': shown(src.resolve(), Path(root).resolve()) if src else None,
+    src = Path(profile_file) if profile_file else None
+    note = {'profile': profile, 'path': shown(src.resolve(), Path(root).resolve()) if src else None,
             'sha256': _sha256(src) if src and src.is_file() else None}
     if world is not None: note['world'] = shown(Path(world).resolve(), Path(root).resolve())
-    out = Path(run or L.run) / RUN_PROFILE_NOTE
+    out = Path(run) / RUN_PROFILE_NOTE
     try:
         if json.loads(out.read_text()) == note: return out
     except (OSError, ValueError): pass

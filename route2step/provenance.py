@@ -88,7 +88,9 @@ def provenance_record(*, outputs: Sequence[str | os.PathLike], profile: str | No
     from route2step import __version__
     if relative_to == 'repo': relative_to = find_repo_root()
     argv0 = Path(sys.argv[0]).name if sys.argv else ''
-    command = None if argv0 in ('ipykernel_launcher.py', '-c', '') else ' '.join(sys.argv)
+    inside = lambda a: relative_to is not None and os.path.isabs(a) and Path(a).is_relative_to(relative_to)
+    command = None if argv0 in ('ipykernel_launcher.py', '-c', '') else ' '.join(       # the repository's paths relative, as the files'
+        str(Path(a).relative_to(relative_to)) if inside(a) else a for a in sys.argv)
     return {
         'created_utc': _dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds'),
         'source': source or command,

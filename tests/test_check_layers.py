@@ -34,8 +34,10 @@ def test_each_kind_of_finding_fails_and_names_file_line_and_function(tmp_path):
     pkg = package(tmp_path, {
         'alignment/a.py': 'def split_files(root, cfg, split):\n    return root\n',
         'navigation/b.py': 'from x import Profile\n\ndef f(root, p: "Profile"):\n    return p\n\ndef g(s):\n    return profile_settings(s).sft\n',
+        'navigation/c.py': 'def h(x):\n    from ..pipeline.stages import run_x\n    return run_x\n',                   # up into the stages
+        'world/d.py': 'from route2step.pipeline import sources\nfrom ..layout import RunLayout\n',
         'pipeline/stages.py': 'def run_x(root, cfg):\n    return profile_settings(cfg)\n',       # the stages may
-        'cli.py': 'def main(cfg):\n    return layout.profile_settings(cfg)\n',                 # and the CLI
+        'cli.py': 'def main(cfg):\n    return profile.profile_settings(cfg)\n',                 # and the CLI
         'world/long.py': 'x = 1\n' * 701,
         '_modidx.py': 'd = {}\n' * 800})                                                        # generated: exempt
     r = run('--package', pkg, '--baseline', tmp_path / 'none.json')
@@ -43,10 +45,12 @@ def test_each_kind_of_finding_fails_and_names_file_line_and_function(tmp_path):
     err = r.stderr.splitlines()
     assert '  pkg/alignment/a.py:1 split_files: takes the profile (a `cfg` / `Profile` parameter) below pipeline/' in err
     assert '  pkg/navigation/b.py:3 f: takes the profile (a `cfg` / `Profile` parameter) below pipeline/' in err
-    assert '  pkg/navigation/b.py:6 g: calls layout.profile_settings outside pipeline/ and the CLI' in err
+    assert '  pkg/navigation/b.py:6 g: calls profile.profile_settings outside pipeline/ and the CLI' in err
+    assert '  pkg/navigation/c.py:1 h: imports route2step.pipeline from below it' in err
+    assert '  pkg/world/d.py <module>: imports route2step.pipeline from below it' in err
     assert '  pkg/world/long.py (701 lines, the limit is 700): is over 700 lines' in err
-    assert len(err) == 4, err
-    assert '2 function(s) below pipeline/ take the profile, 1 profile_settings call(s)' in r.stdout
+    assert len(err) == 6, err
+    assert '2 function(s) below pipeline/ take the profile, 1 profile_settings call(s) outside pipeline/ and the CLI, 2 import(s) of pipeline/' in r.stdout
 
 
 def test_the_baseline_admits_what_it_lists_and_only_shrinks(tmp_path):

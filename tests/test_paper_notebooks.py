@@ -527,7 +527,7 @@ def test_vision_pretraining_and_the_gate_tables(smoke_run):
     # worked out apart from the stage's summary: its steps from the settings (epochs x whole batches of the frames), its
     # parameters from the saved weights, its last loss from the training log it wrote step by step
     from safetensors.numpy import load_file
-    from route2step.modules.vision import vision_settings
+    from route2step.pipeline.training import vision_settings
     from route2step.pipeline.profile import load_profile
     vc = vision_settings(load_profile('smoke', REPO))
     log = [json.loads(line) for line in (REPO / 'runs/smoke/vision/history.jsonl').read_text().splitlines()]

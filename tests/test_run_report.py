@@ -24,6 +24,7 @@ from route2step.results import read_records
 from route2step.navigation.run_report import check_page
 from route2step.navigation.video import video_info, frame_size
 from route2step.layout import note_run_profile
+from route2step.pipeline.profile import run_layout
 from route2step.pipeline.profile import load_profile
 from route2step.world.worlds import build_world
 
@@ -78,7 +79,8 @@ def test_video_reads_the_profile_from_the_run_folder(smoke_run, tmp_path):
     r = run(*args)                                   # no note yet, and no profile of configs/ has this run folder
     assert r.returncode == 2 and 'gt.jsonl: cannot tell which profile made these records' in r.stderr and '--profile' in r.stderr
     assert not (d / 'run/videos/gt').exists()
-    note = note_run_profile(Path.cwd(), load_profile(prof))
+    c = load_profile(prof)
+    note = note_run_profile(Path.cwd(), run_layout(Path.cwd(), c).run, c['profile'], c['_path'])
     assert json.loads(note.read_text())['profile'] == 't'
     r = run(*args)
     assert r.returncode == 0, r.stderr
@@ -289,12 +291,13 @@ def test_the_figure_tools_shoot_the_open_player_and_one_frame(smoke_run, report,
 def test_records_of_another_world_are_read_in_their_world(smoke_run, tmp_path):
     "`evaluate --world DIR` notes the world in <run_dir>/worlds/<name>/: its records are replayed in that world, not the profile's."
     from route2step.pipeline.stages import records_run_profile
-    from route2step.layout import run_layout
+    from route2step.pipeline.profile import run_layout
     d, prof = smoke_run
     build_world(tmp_path / 'w7', 'smoke', seed=7, progress=False)
     cfg = load_profile(prof)
     run = d / 'run/worlds/w7'
-    note_run_profile(Path.cwd(), cfg); note_run_profile(Path.cwd(), cfg, world=tmp_path / 'w7', run=run)
+    note_run_profile(Path.cwd(), run_layout(Path.cwd(), cfg).run, cfg['profile'], cfg['_path'])
+    note_run_profile(Path.cwd(), run, cfg['profile'], cfg['_path'], world=tmp_path / 'w7')
     got = records_run_profile(Path.cwd(), run / 'eval/unified.jsonl')
     assert Path(got['world']['out']) == (tmp_path / 'w7').resolve() and run_layout(Path.cwd(), got).run == run
     assert records_run_profile(Path.cwd(), d / 'run/eval/gt.jsonl')['world']['out'] == str(d / 'world')   # the profile's own run: its world

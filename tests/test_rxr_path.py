@@ -1,5 +1,5 @@
 """The RxR path end to end on the embedded world's RxR-CE-format split, through the profile machinery the paper profile
-uses (`sources` with dataset='rxr', `variants.evaluate_variant`, `route2step perturb --dataset rxr`): the English guide
+uses (`sources` with dataset='rxr', `correction.evaluate_variant`, `route2step perturb --dataset rxr`): the English guide
 episodes are loaded, Landmark-RxR-format sub-paths are mapped onto their trajectories, and agents are evaluated on a
 couple of episodes with the same runner and metrics as R2R."""
 import json
@@ -16,8 +16,7 @@ from route2step.core import STOP
 from route2step.data import RXR_ENGLISH, read_episodes
 from route2step.navigation.evaluate import ForwardAgent, evaluate
 from route2step.pipeline.profile import load_profile
-from route2step.alignment.sources import (env_factory, load_profile_split, probe_queries_path, probe_truth_counts, profile_datasets,
-                                split_files)
+from route2step.pipeline.sources import (env_factory, load_profile_split, probe_queries_path, probe_truth_counts, profile_datasets, split_files)
 from route2step.world.worlds import build_world, read_steps
 
 EXE = str(Path(sys.executable).with_name('route2step'))
@@ -69,8 +68,9 @@ def test_the_gt_trajectory_scores_as_itself_and_a_walker_through_evaluate_varian
         assert r['SR'] == 1.0 and r['NE'] < 0.5 and r['nDTW'] == pytest.approx(1.0) and r['SPL'] > 0.5
     # the variants' evaluation over the RxR split: the same runner, records under eval/rxr/ (a walker for the checkpoint)
     import route2step.navigation.variants as variants
-    monkeypatch.setattr(variants, 'make_variant_agent', lambda *a, **k: ForwardAgent())
-    out = variants.evaluate_variant(d, cfg, 'level_separated', dataset='rxr', workers=1, progress=False)
+    from route2step.pipeline import correction
+    monkeypatch.setattr(correction, 'make_variant_agent', lambda *a, **k: ForwardAgent())
+    out = correction.evaluate_variant(d, cfg, 'level_separated', dataset='rxr', workers=1, progress=False)
     assert [r['episode_id'] for r in out] == [e.episode_id for e in variants.pick_episodes(sp.episodes, 2)]
     plain = evaluate(make_env, ForwardAgent, variants.pick_episodes(sp.episodes, 2), d / 'walker.jsonl', shard=(0, 1), progress=False)
     keys = ('episode_id', 'SR', 'NE', 'SPL', 'nDTW')                   # the same walker evaluated directly: the same outcomes
@@ -97,13 +97,14 @@ def test_the_released_protocol_on_rxr_keeps_the_english_episodes_and_says_so(pro
     en-US, en-IN, hi-IN in turn) under the official RxR script's defaults: the English episodes only, MIA's
     re-segmentation on, and `released.protocol.json` beside the records says what ran (a walker for the checkpoints)."""
     import route2step.navigation.variants as variants
+    from route2step.pipeline import correction
     asked = []
-    monkeypatch.setattr(variants, 'released_models_dir', lambda root, cfg: prof[0] / 'models')
-    monkeypatch.setattr(variants, 'make_released_agent', lambda *a, **k: asked.append(k) or ForwardAgent())
+    monkeypatch.setattr(correction, 'released_models_dir', lambda root, cfg: prof[0] / 'models')
+    monkeypatch.setattr(correction, 'make_released_agent', lambda *a, **k: asked.append(k) or ForwardAgent())
     d, cfg = prof
     every = read_episodes(split_files(d, cfg, 'val_unseen', 'rxr')[0])
     assert sorted({e.language for e in every}) == ['en-IN', 'en-US', 'hi-IN']
-    out = variants.evaluate_variant(d, cfg, 'released', dataset='rxr', workers=1, progress=False)
+    out = correction.evaluate_variant(d, cfg, 'released', dataset='rxr', workers=1, progress=False)
     english = [e.episode_id for e in every if e.language in RXR_ENGLISH]
     kept = variants.pick_episodes(load_profile_split(d, cfg, 'val_unseen', 'rxr').episodes, 2)
     assert [r['episode_id'] for r in out] == [e.episode_id for e in kept] and set(r['episode_id'] for r in out) <= set(english)
@@ -116,6 +117,6 @@ def test_the_released_protocol_on_rxr_keeps_the_english_episodes_and_says_so(pro
     assert (rec['options']['english_only'], rec['options']['mia_resegmentation'], rec['episodes_evaluated']) == (True, True, 2)
     # R2R under the same profile: the R2R script's defaults (no re-segmentation), records where they always were
     asked.clear()
-    variants.evaluate_variant(d, cfg, 'released', workers=1, progress=False)
+    correction.evaluate_variant(d, cfg, 'released', workers=1, progress=False)
     assert all(k['mia_resegmentation'] is False for k in asked) and (d / 'run/eval/released.jsonl').exists()
     assert json.loads((d / 'run/eval/released.protocol.json').read_text())['options']['english_only'] is False

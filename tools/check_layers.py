@@ -6,7 +6,8 @@ the functions below them take those settings, the paths they read and the object
 This check reads every module of the package but `pipeline/`, `cli.py` and the generated `_modidx.py` and finds
 
 - each function with a parameter named `cfg` or annotated with `Profile`;
-- each call of `layout.profile_settings` (the profile's typed settings: only `pipeline/` and the CLI read them);
+- each call of `profile.profile_settings` (the profile's typed settings: only `pipeline/` and the CLI read them);
+- each import of `route2step.pipeline` (a module below the stages never reaches back up to them);
 - each file of `route2step/` over 700 lines (`_modidx.py` exempt).
 
 What is still found is listed in `tools/check_layers_baseline.json`, with its count: the work left of the move. A found
@@ -44,9 +45,21 @@ def takes_profile(fn: ast.FunctionDef | ast.AsyncFunctionDef) -> str | None:
     return None
 
 
+def imports_pipeline(node, rel: str) -> bool:
+    "Whether `node` imports from `route2step.pipeline` (absolutely, or relatively from the module at `rel`)."
+    if isinstance(node, ast.Import): return any(a.name == 'route2step.pipeline' or a.name.startswith('route2step.pipeline.') for a in node.names)
+    if not isinstance(node, ast.ImportFrom): return False
+    if node.level == 0: name = node.module or ''
+    else:
+        base = rel.split('/')[:-1]
+        base = base[:len(base) - (node.level - 1)] if node.level > 1 else base
+        name = '.'.join(['route2step', *base, *([node.module] if node.module else [])])
+    return name == 'route2step.pipeline' or name.startswith('route2step.pipeline.') or (name == 'route2step' and any(a.name == 'pipeline' for a in node.names))
+
+
 def findings(pkg: Path = PKG) -> dict[str, list[str]]:
-    "{'profile_parameters': ['file:function'], 'profile_settings_calls': ['file:function'], 'long_files': ['file']}, sorted."
-    found = {'profile_parameters': [], 'profile_settings_calls': [], 'long_files': []}
+    "{'profile_parameters': ['file:function'], 'profile_settings_calls': [...], 'pipeline_imports': [...], 'long_files': ['file']}, sorted."
+    found = {'profile_parameters': [], 'profile_settings_calls': [], 'pipeline_imports': [], 'long_files': []}
     for p in sorted(pkg.rglob('*.py')):
         rel = p.relative_to(pkg).as_posix()
         text = p.read_text(encoding='utf-8')
@@ -63,6 +76,7 @@ def findings(pkg: Path = PKG) -> dict[str, list[str]]:
                 else:
                     if isinstance(n, ast.Call) and ast.unparse(n.func).split('.')[-1] == 'profile_settings':
                         found['profile_settings_calls'].append(f'{rel}:{owner or "<module>"}')
+                    if imports_pipeline(n, rel): found['pipeline_imports'].append(f'{rel}:{owner or "<module>"}')
                     walk(n, owner)
         walk(tree, '')
     return {k: sorted(v) for k, v in found.items()}
@@ -83,7 +97,8 @@ def check(found: dict, baseline: dict | None, strict: bool, pkg: Path = PKG, bas
     "The problems: what is found and not in `baseline` (everything found, `strict`), and what the baseline lists and is gone."
     problems = []
     what = {'profile_parameters': 'takes the profile (a `cfg` / `Profile` parameter) below pipeline/',
-            'profile_settings_calls': 'calls layout.profile_settings outside pipeline/ and the CLI',
+            'profile_settings_calls': 'calls profile.profile_settings outside pipeline/ and the CLI',
+            'pipeline_imports': 'imports route2step.pipeline from below it',
             'long_files': 'is over 700 lines'}
     for k, items in found.items():
         allowed = [] if strict or baseline is None else baseline.get(k, [])
@@ -121,6 +136,7 @@ def main(argv=None) -> int:
     problems = check(found, baseline, a.strict, a.package, shown(a.baseline))
     print(f"check_layers: {counts['profile_parameters']} function(s) below pipeline/ take the profile, "
           f"{counts['profile_settings_calls']} profile_settings call(s) outside pipeline/ and the CLI, "
+          f"{counts['pipeline_imports']} import(s) of pipeline/ from below it, "
           f"{counts['long_files']} file(s) over {MAX_LINES} lines" + ('' if a.strict else f' (the baseline: {shown(a.baseline)})'))
     for p in problems: print(f'  {p}', file=sys.stderr)
     return 1 if problems else 0

@@ -17,11 +17,10 @@ from ..core import Alignment, Pose, Trajectory, STOP, MOVE_FORWARD, TURN_LEFT, T
 from .steps import INTENTS
 
 # %% auto #0
-__all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'profile_espa_config', 'motion_vectors',
-           'action_cost', 'semantic_cost', 'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans',
-           'stair_blocks', 'ESPAResult', 'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many',
-           'alignment_quality', 'pooled_quality', 'AlignmentRecord', 'read_alignments', 'trajectory_frames',
-           'espa_split']
+__all__ = ['ESPA_VERSION', 'ACTION_VECTORS', 'INTENT_VECTORS', 'ESPAConfig', 'motion_vectors', 'action_cost', 'semantic_cost',
+           'dp_backend', 'DPResult', 'dp_segments', 'dp_segments_batch', 'height_spans', 'stair_blocks', 'ESPAResult',
+           'duration_targets', 'cost_terms', 'align', 'uniform_alignment', 'align_many', 'alignment_quality',
+           'pooled_quality', 'AlignmentRecord', 'read_alignments', 'trajectory_frames', 'espa_split']
 
 # %% ../../nbs/23_espa.ipynb #22af39ba
 ESPA_VERSION = '1.1'   # 1.1: under stair anchoring the stored cost is the one the DP minimised (block duration targets)
@@ -44,12 +43,6 @@ class ESPAConfig:
         if self.tau <= 0: raise ValueError("tau must be positive")
         if min(self.lambda_sem, self.lambda_act, self.lambda_dur) < 0: raise ValueError("the lambda weights must be non-negative")
         if self.max_len_factor < 1: raise ValueError("max_len_factor must be at least 1 (segments of length T/n must stay feasible)")
-
-def profile_espa_config(cfg: dict) -> ESPAConfig:
-    "The `ESPAConfig` a checked profile runs (`route2step espa`): its `espa:` section's settings, the defaults filled in."
-    from route2step.layout import profile_settings
-    E = profile_settings(cfg).espa
-    return ESPAConfig(**{k: getattr(E, k) for k in ESPAConfig.__dataclass_fields__})
 
 # %% ../../nbs/23_espa.ipynb #77663a5c
 ACTION_VECTORS = {STOP: (0.0, 0.0, 0.0), MOVE_FORWARD: (0.0, 0.0, -1.0), TURN_LEFT: (0.0, 1.0, 0.0), TURN_RIGHT: (0.0, -1.0, 0.0)}
@@ -277,14 +270,14 @@ def duration_targets(T: int, n: int, blocks=None) -> list[float]:
         raise ValueError(f"blocks {blocks} do not cover {n} steps and {T} frames")
     return out
 
-def cost_terms(b: Sequence[int], c_sem: np.ndarray | None, c_act: np.ndarray, cfg: ESPAConfig, blocks=None) -> dict:
+def cost_terms(b: Sequence[int], c_sem: np.ndarray | None, c_act: np.ndarray, config: ESPAConfig, blocks=None) -> dict:
     "The weighted terms of segmentation `b` under the objective the DP minimised (`blocks`: the stair-anchored blocks, if any)."
     T, n = c_act.shape
     targets = duration_targets(T, n, blocks)
     sem = sum(c_sem[b[k]:b[k + 1], k].sum() for k in range(n)) if c_sem is not None else 0.0
     act = sum(c_act[b[k]:b[k + 1], k].sum() for k in range(n))
     dur = sum((b[k + 1] - b[k] - targets[k]) ** 2 for k in range(n))
-    ws, wa, wd = cfg.lambda_sem * sem, cfg.lambda_act * act, cfg.lambda_dur * dur
+    ws, wa, wd = config.lambda_sem * sem, config.lambda_act * act, config.lambda_dur * dur
     return {'total': float(ws + wa + wd), 'sem': float(ws), 'act': float(wa), 'dur': float(wd), 'dur_targets': [float(t) for t in targets]}
 
 def align(trajectory: Trajectory, sub_instructions: Sequence[str], intents: Sequence[Sequence[str]], *,

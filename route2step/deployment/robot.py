@@ -14,12 +14,10 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from ..core import STOP, MOVE_FORWARD, TURN_LEFT, TURN_RIGHT, FORWARD_STEP_M, TURN_ANGLE_DEG, Action
-from ..layout import profile_settings
 
 # %% auto #0
 __all__ = ['Verdict', 'RobotDriver', 'SimulatedDriver', 'Go2Settings', 'action_command', 'Go2D455Driver', 'TrialResult',
-           'ServerError', 'run_trial', 'client_token', 'is_loopback_url', 'robot_client', 'deploy_settings',
-           'trial_plan', 'simulated_trials', 'drive_robot']
+           'ServerError', 'run_trial', 'client_token', 'is_loopback_url', 'robot_client', 'trial_plan']
 
 # %% ../../nbs/46_robot.ipynb #e072410b
 @dataclass
@@ -274,12 +272,6 @@ def robot_client(server: str, token: str | None = None, ca_file=None, timeout: f
     return httpx.Client(base_url=server, headers=headers, verify=verify, timeout=timeout)
 
 # %% ../../nbs/46_robot.ipynb #f0a72226
-def deploy_settings(cfg) -> dict:
-    "The checked profile's `deploy:` section with its defaults filled in (the schema's; `max_steps` left out: `variants.max_steps`)."
-    D = profile_settings(cfg).deploy
-    if D is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'deploy:' section (the simulated real-world trials)")
-    return D.model_dump()
-
 def trial_plan(episodes: Sequence, D: dict) -> list[tuple[str, str, object, int]]:
     "(method, task id, episode, trial index) of every planned trial."
     from route2step.navigation.variants import pick_episodes
@@ -288,102 +280,3 @@ def trial_plan(episodes: Sequence, D: dict) -> list[tuple[str, str, object, int]
     c = D['controlled']
     plan += [(m, 'C-1', eps[int(c['task'])], k) for m in c['methods'] for k in range(c['trials'])]
     return plan
-
-def simulated_trials(root, cfg: dict, *, progress: bool = True) -> dict[str, Path]:
-    "Run the profile's planned simulated trials (see above); the trial-log folder of each method."
-    import zlib, httpx
-    from pathlib import Path
-    from tqdm.auto import tqdm
-    from route2step.world.embedded import EmbeddedEnv
-    from route2step.layout import run_layout
-    from route2step.alignment.sources import split_and_alignments
-    from route2step.deployment.limits import ServerConfig
-    from route2step.deployment.trial_logs import read_trials
-    from route2step.deployment.deploy import BackgroundServer, load_agent_factory
-    P, D = run_layout(root, cfg), deploy_settings(cfg)
-    if P.world is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the simulated trials run in the profile's embedded world, and it has no 'world:' section")
-    s, sensor = profile_settings(cfg).sft, profile_settings(cfg).sensor
-    sp, steps = split_and_alignments(root, cfg, D['split'])
-    plan, dirs = trial_plan(sp.episodes, D), {}
-    for method in dict.fromkeys(m for m, *_ in plan):
-        log_dir = dirs[method] = P.deploy / method
-        done = {(e['task_id'], (e.get('metadata') or {}).get('trial')) for e in read_trials(log_dir) if e['outcome'] in ('success', 'failure')}
-        todo = [(t, e, k) for m, t, e, k in plan if m == method and (t, k) not in done]
-        if not todo: continue
-        make, info = load_agent_factory(P.models, method, s.template)
-        conf = ServerConfig(frame_width=s.frame_width, frame_height=s.frame_height, log_dir=str(log_dir),
-                            max_steps=D['max_steps'], session_ttl_s=D['session_ttl_s'])
-        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.width, height=sensor.height, hfov_deg=sensor.hfov_deg)
-        with BackgroundServer(make, conf, method=method, info=info) as srv, srv.client(timeout=120) as http:
-            for t, e, k in tqdm(todo, desc=f'trials {method}', disable=not progress, unit='trial'):
-                al, tr = steps[e.episode_id], sp.trajectories[e.episode_id]
-                drv = SimulatedDriver(env, e, trajectory=tr, alignment=al, heading_jitter_deg=D['heading_jitter_deg'],
-                                      seed=zlib.crc32(f'{t}:{k}'.encode()))
-                run_trial(http, drv, e.instruction_text, task_id=t, robot_id='sim', max_steps=D['max_steps'], jpeg_quality=D['jpeg_quality'],
-                          metadata={'trial': k, 'episode_id': e.episode_id, 'environment': Path(e.scene_id).stem, 'setting': 'indoor',
-                                    'steps': al.n, 'words': len(e.instruction_text.split()), 'split': D['split']})
-        env.close()
-    return dirs
-
-# %% ../../nbs/46_robot.ipynb #4330afc8
-def drive_robot(server: str, *, driver: str = 'sim', root=None, cfg: dict | None = None, trials: int = 1, token_file=None,
-                ca_file=None, timeout: float = 60.0, split: str = 'val_unseen', episode: str | None = None,
-                heading_jitter: float = 10.0, instruction: str | None = None, interface: str = 'eth0',
-                task_id: str | None = None, robot_id: str = '', metadata: dict | None = None, max_steps: int = 500) -> int:
-    "Run trials against a deployment server (see above); the number of failed trials."
-    import sys
-    import httpx
-    meta = dict(metadata or {})
-    token = client_token(token_file)
-    if driver == 'go2':
-        if not instruction: raise ValueError("--driver go2 needs --instruction (the route instruction to follow)")
-        drv = None
-        def plan():
-            nonlocal drv
-            drv = Go2D455Driver(Go2Settings(network_interface=interface)).start()
-            for k in range(trials):
-                if k: input(f'place the robot at the start pose for trial {k + 1} of {trials} and press Enter ')
-                yield instruction, drv, {**meta, 'trial': k}
-        closers = [lambda: drv is not None and drv.close()]
-    else:
-        from route2step.world.embedded import EmbeddedEnv
-        from route2step.layout import run_layout
-        from route2step.alignment.sources import split_and_alignments
-        P, sensor = run_layout(root, cfg), profile_settings(cfg).sensor
-        if P.world is None: raise ValueError(f"{cfg['_path']}: the simulated robot drives in the profile's embedded world, and it has no 'world:' section")
-        sp, steps = split_and_alignments(root, cfg, split)
-        by = {e.episode_id: e for e in sp.episodes}
-        eid = episode or sp.episodes[0].episode_id
-        if eid not in by: raise ValueError(f"episode {eid!r} is not in {split} of profile {cfg['profile']} ({len(by)} episodes)")
-        e = by[eid]
-        env = EmbeddedEnv(str(P.world / 'scene_datasets'), width=sensor.width, height=sensor.height, hfov_deg=sensor.hfov_deg)
-        def plan():                                          # each driver is built right before its trial (it resets the env)
-            for k in range(trials):
-                yield e.instruction_text, SimulatedDriver(env, e, trajectory=sp.trajectories[eid], alignment=steps[eid],
-                                                          heading_jitter_deg=heading_jitter, seed=k), {
-                    'episode_id': eid, 'trial': k, 'steps': steps[eid].n, 'environment': Path(e.scene_id).stem, **meta}
-        closers = [env.close]
-    refused = (f'the server at {server} refused the token (401): give the one it was started with '
-               '(--token-file or $ROUTE2STEP_TOKEN)')
-    failed = 0
-    try:
-        with robot_client(server, token, ca_file, timeout) as http:
-            try: h = http.get('/health')
-            except httpx.HTTPError as ex: raise ValueError(f"no deployment server at {server} ({ex}); start one with `route2step serve`") from None
-            if h.status_code == 401: raise ValueError(refused)
-            if h.status_code != 200: raise ValueError(f'the server at {server} answered /health with {h.status_code}')
-            for instr, drv_k, m in plan():
-                try:
-                    r = run_trial(http, drv_k, instr, task_id=task_id or m.get('episode_id', ''), robot_id=robot_id,
-                                  metadata=m, max_steps=max_steps)
-                except ServerError as ex:
-                    if ex.status == 401: raise ValueError(refused) from None    # every trial would fail the same way
-                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
-                except httpx.HTTPError as ex:
-                    failed += 1; print(f"trial {m.get('trial', 0) + 1}: failed: {ex}", file=sys.stderr); continue
-                lat = sorted(r.latencies_ms)
-                print(f"trial {r.session_id}: {r.outcome} ({r.stopped_by}), {r.steps} steps, waypoints {r.waypoints_reached}, "
-                      f"latency p50 {lat[len(lat) // 2]:.1f} ms, {sum(r.replanned)} re-planning rounds")
-    finally:
-        for c in closers: c()
-    return failed

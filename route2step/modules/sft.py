@@ -23,17 +23,14 @@ from .interface import (COMPACT, RELEASED, TEMPLATES, InterfaceState, PromptTemp
 from .models import uniform_frame_indices, expand_image_tokens, cached_vision
 from ..world.navgrid import require
 from ..world.render import FrameSource
-from .vision import tower_path
-from ..layout import run_layout, world_dir, profile_settings
+
 
 # %% auto #0
-__all__ = ['RXR_ID_PREFIX', 'next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from',
-           'near_goal_samples', 'off_path_samples', 'wall_contact_samples', 'noisy_expert_samples', 'write_samples',
-           'read_samples', 'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length',
-           'SampleDataset', 'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer',
-           'train_sft', 'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll',
-           'eval_mag_next_action', 'stage_settings', 'setting_field', 'profile_feature_store', 'rxr_train_files',
-           'training_data_key', 'stage_samples']
+__all__ = ['next_actions', 'path_left', 'expert_samples', 'state_samples', 'expert_chunk_from', 'near_goal_samples',
+           'off_path_samples', 'wall_contact_samples', 'noisy_expert_samples', 'write_samples', 'read_samples',
+           'sample_messages', 'encode_sample', 'encode_sample_features', 'collate', 'sample_length', 'SampleDataset',
+           'cache_sample_features', 'TrainConfig', 'freeze_vision', 'apply_lora', 'resuming_trainer', 'train_sft',
+           'end_distributed', 'eval_mia_on_path', 'answer_scores', 'label_prior_nll', 'eval_mag_next_action']
 
 # %% ../../nbs/32_sft.ipynb #b6b05481
 def next_actions(actions: Sequence[int], t: int, k: int = 3) -> list[int]:
@@ -543,109 +540,3 @@ def eval_mag_next_action(mag, episodes, trajectories: dict, alignments: dict, fr
             acts, _, _ = mag(e.instruction_text, InterfaceState(al.active_sub_instruction(t)), frames[:t + 1])
             hit += acts[0] == tr.actions[t]; fwd += tr.actions[t] == MOVE_FORWARD; n += 1
     return {'queries': n, 'accuracy': 100.0 * hit / max(n, 1), 'baseline_always_forward': 100.0 * fwd / max(n, 1)}
-
-# %% ../../nbs/32_sft.ipynb #94b8f0a5
-def stage_settings(cfg: dict, module: str) -> dict:
-    """The `sft` settings of checked profile `cfg` for `module`: the typed settings (`profile_settings`), a module's own
-    value over the section's. What the stage's key is made of stays as written: the TrainConfig fields the module sets
-    (`train`) and the option mappings, so that a default filled in or `1` read as `1.0` retrains nothing."""
-    S = profile_settings(cfg).sft
-    if not cfg.get('sft'): raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'sft:' section")
-    M = getattr(S, module)
-    raw, mod = cfg['sft'], cfg['sft'].get(module) or {}                       # as written: the key's parts
-    own = lambda k: k in M.model_fields_set                                      # the module sets `k` itself
-    pick = lambda k: getattr(M, k) if own(k) else getattr(S, k)
-    written = lambda k: mod[k] if own(k) else raw.get(k)
-    return {'module': module, 'template': S.template, 'alignment': S.alignment, 'size': S.size, 'base_model': pick('base_model'),
-            'image_size': S.image_size, 'frame_width': S.frame_width, 'frame_height': S.frame_height,
-            'stride': M.stride,
-            'seed': S.seed, 'train': {k: v for k, v in mod.items() if k in TrainConfig.__dataclass_fields__},
-            'tower': S.tower, 'cache_features': S.cache_features,
-            'near_goal': written('near_goal'), 'off_path': written('off_path'), 'stop_within': float(pick('stop_within')),
-            'noisy_expert': written('noisy_expert'),
-            # a key only when set, so that the stages trained before this option keep their key
-            **({'wall_contact': wc} if (wc := written('wall_contact')) else {}),
-            **({'backbone': S.backbone, 'recurrent': raw.get('recurrent') or {}} if S.backbone != 'qwen2_5_vl' else {})}
-
-def setting_field(cfg, module: str, name: str) -> str:
-    "The dotted path of the field `module`'s setting `name` comes from: `sft.<module>.<name>` when the module sets it, else `sft.<name>`."
-    return f"sft.{module}.{name}" if name in getattr(profile_settings(cfg).sft, module).model_fields_set else f"sft.{name}"
-
-def profile_feature_store(root, cfg: dict, model, frame_source: FrameSource, image_size: int = 56):
-    "The profile's on-disk store of `model`'s tower features (runs/<profile>/features/<tower digest>-<image size>/)."
-    from route2step.modules.vision import FeatureStore
-    from route2step.modules.models import vision_tower
-    return FeatureStore(run_layout(root, cfg).features, vision_tower(model), frame_source, image_size)
-
-RXR_ID_PREFIX = 'rxr-'      # RxR's episode ids in the training samples (R2R-CE's and RxR-CE's ids are both small integers)
-
-def rxr_train_files(root, cfg: dict) -> dict:
-    """RxR's train inputs when the profile lists rxr in `datasets:` (`{}` otherwise): its guide episodes, their gt and
-    the Landmark-RxR annotations. An absent one is an error naming the files and where it looked."""
-    from route2step.alignment.sources import profile_datasets, split_files, annotation_file
-    if 'rxr' not in profile_datasets(cfg): return {}
-    try:
-        ep, gt = split_files(root, cfg, 'train', 'rxr')
-        if gt is None: raise FileNotFoundError(f"no RxR-CE train gt; looked for {ep.with_name('train_guide_gt.json.gz')}")
-        return {'episodes': ep, 'gt': gt, 'annotations': annotation_file(root, cfg, 'train', 'rxr')}
-    except FileNotFoundError as e:
-        raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: the profile lists rxr in datasets:, so MIA and MAG "
-                                f"train on RxR's train split too, and its files are missing: {e}") from e
-
-def training_data_key(root, cfg: dict, alignment: str, tower: bool = False) -> dict:
-    """What the training data came from: the world's generator, or the train split's and its alignments' contents;
-    with rxr in the profile's datasets, also RxR's train episodes, gt and Landmark-RxR annotations."""
-    from route2step.alignment.sources import split_files, espa_alignments_path
-    from route2step.provenance import sha256_file
-    w = profile_settings(cfg).world
-    if tower:
-        v = run_layout(root, cfg).vision / 'vision.json'
-        if not v.exists() or not tower_path(root, cfg).exists():
-            raise FileNotFoundError(f"{tower_path(root, cfg)}: the profile trains from a pretrained vision tower (sft.tower: true) "
-                                    "and there is none; run `route2step vision --profile ...` first")
-        t = {'tower': json.loads(v.read_text())['digest']}
-    else: t = {}
-    rxr = {f'rxr_{k}': sha256_file(f)[:16] for k, f in rxr_train_files(root, cfg).items()}
-    if w and alignment == 'ground-truth':
-        return {'world_generator': json.loads((world_dir(root, cfg) / 'world.json').read_text()).get('generator'), **t, **rxr}
-    ep, _ = split_files(root, cfg, 'train')
-    k = {'train': sha256_file(ep)[:16]}
-    if alignment == 'espa' and espa_alignments_path(root, cfg, 'train').exists(): k['alignments'] = sha256_file(espa_alignments_path(root, cfg, 'train'))[:16]
-    return {**k, **t, **rxr}
-
-def _prefixed(sp, al: dict, prefix: str):
-    "A split's episodes, trajectories and alignments with `prefix` before every episode id."
-    import dataclasses
-    return ([dataclasses.replace(e, episode_id=prefix + e.episode_id) for e in sp.episodes],
-            {prefix + k: v for k, v in sp.trajectories.items()}, {prefix + k: v for k, v in al.items()})
-
-def stage_samples(root, cfg: dict, module: str) -> tuple[list[dict], list[str]]:
-    """The training samples of `module` for the profile, and the instructions its tiny model's vocabulary is built from:
-    R2R's train split with the profile's alignments, then (where `datasets:` lists rxr) RxR-CE's English guide
-    episodes with Landmark-RxR's sub-paths mapped onto them, their episode ids prefixed with `RXR_ID_PREFIX`."""
-    from route2step.alignment.sources import load_profile_split, split_alignments, env_factory
-    root = Path(root)
-    st = stage_settings(cfg, module)
-    template = TEMPLATES[st['template']]
-    sp = load_profile_split(root, cfg, 'train')
-    parts = [(list(sp.episodes), sp.trajectories, split_alignments(root, cfg, 'train', st['alignment']))]
-    texts = [e.instruction_text for e in sp.episodes]
-    if rxr_train_files(root, cfg):
-        rx = load_profile_split(root, cfg, 'train', 'rxr')
-        parts.append(_prefixed(rx, split_alignments(root, cfg, 'train', dataset='rxr'), RXR_ID_PREFIX))
-        clash = {e.episode_id for e in parts[0][0]} & {e.episode_id for e in parts[1][0]}
-        if clash: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: R2R and RxR train episode ids collide: {sorted(clash)[:5]}")
-        texts += [e.instruction_text for e in rx.episodes]
-    samples = []
-    for eps, trs, al in parts:
-        samples += expert_samples(eps, trs, al, module, template, stride=st['stride'], stop_within=st['stop_within'])
-    if st['near_goal'] or st['off_path'] or st['noisy_expert'] or st.get('wall_contact'):
-        env = env_factory(root, cfg, render=False)()
-        for eps, trs, al in parts:
-            if st['near_goal']: samples += near_goal_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['near_goal'])
-            if st['off_path']: samples += off_path_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['off_path'])
-            if st['noisy_expert']: samples += noisy_expert_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['noisy_expert'])
-            if st.get('wall_contact'): samples += wall_contact_samples(eps, trs, al, module, env, template, seed=st['seed'], **st['wall_contact'])
-        env.close()
-    return samples, texts
-

@@ -24,8 +24,7 @@ __all__ = ['PRETEXT_COLUMNS', 'FREE_WALK_MAX_M', 'ROOM_CLASSES', 'NO_CLASS', 'co
            'pretext_dataset', 'image_processor', 'merged_token_count', 'merged_tokens', 'train_pretext', 'train_tower',
            'pretext_scores', 'tower_digest', 'pose_key', 'FeatureStore', 'steering_labels', 'stopping_labels',
            'linear_probe', 'probe_frames', 'probe_table', 'tower_feature_fn', 'pixel_feature_fn',
-           'frame_encoder_features', 'train_frame_encoder', 'frame_encoder_path', 'load_frame_encoder',
-           'vision_settings', 'tower_path', 'save_tower', 'train_vision_stage']
+           'frame_encoder_features', 'train_frame_encoder', 'frame_encoder_path', 'load_frame_encoder', 'save_tower']
 
 # %% ../../nbs/27_vision.ipynb #8a0e3ee5
 PRETEXT_COLUMNS = 8
@@ -426,70 +425,9 @@ def load_frame_encoder(path) -> dict:
     return load_file(str(p))
 
 # %% ../../nbs/27_vision.ipynb #7d1f6cbf
-def vision_settings(cfg: dict) -> VisionConfig:
-    "The profile's `vision:` section as a `VisionConfig` (the tower's size and image size follow `sft:`); unknown keys are an error."
-    from route2step.layout import profile_settings
-    S = profile_settings(cfg)
-    if S.vision is None: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'vision:' section")
-    return VisionConfig(**{**S.vision.model_dump(), 'size': S.sft.size, 'image_size': S.sft.image_size, 'backbone': S.sft.backbone})
-
-def tower_path(root, cfg: dict) -> Path:
-    from route2step.layout import run_layout
-    return run_layout(root, cfg).vision / 'tower.safetensors'
-
 def save_tower(tower, path) -> Path:
     require('safetensors', 'models')
     from safetensors.torch import save
     p = Path(path); p.parent.mkdir(parents=True, exist_ok=True)
     with atomic_write(p, 'wb') as f: f.write(save({k: v.contiguous() for k, v in tower.state_dict().items()}))
     return p
-
-def train_vision_stage(root, cfg: dict, *, force: bool = False, progress: bool = True) -> dict:
-    "Pretrain the profile's vision tower, or the recurrent backbone's frame encoder (see above); returns the summary written to vision.json."
-    torch = require('torch', 'models'); torch.set_num_threads(cpu_threads())
-    root = Path(root)
-    if not cfg.get('world'): raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the vision stage needs an embedded world (no 'world:' section)")
-    from route2step.layout import world_dir
-    world = world_dir(root, cfg)
-    if not (world / 'world.json').exists(): raise FileNotFoundError(f"{world}: no world here (build it with `route2step world`)")
-    vc = vision_settings(cfg)
-    from route2step.layout import run_layout
-    out = run_layout(root, cfg).vision
-    key = {'settings': asdict(vc), 'world_generator': json.loads((world / 'world.json').read_text()).get('generator')}
-    done = out / 'vision.json'
-    recurrent = vc.backbone == 'recurrent'
-    weights = frame_encoder_path(out) if recurrent else tower_path(root, cfg)
-    if not force and done.exists() and weights.exists() and json.loads(done.read_text()).get('key') == key:
-        return json.loads(done.read_text())
-    t0 = time.time()
-    frames, labels = pretext_dataset(world, 'train', vc, progress=progress)
-    held_frames, held_labels = pretext_dataset(world, 'val_unseen', vc, random_per_house=300)
-    out.mkdir(parents=True, exist_ok=True)
-    log = open(out / 'history.jsonl', 'w')
-    write = lambda r: (log.write(json.dumps(r) + '\n'), log.flush())
-    try:
-        if recurrent:
-            from route2step.modules.cma import FrameEncoder, cell_count
-            from route2step.modules.sequences import encoder_digest
-            torch.manual_seed(vc.seed)
-            encoder = FrameEncoder()
-            heads = pretext_heads(cell_count(vc.frame_width, vc.frame_height), encoder.channels, vc.columns, seed=vc.seed)
-            hist = train_frame_encoder(encoder, heads, frames, labels, vc, progress=progress, log=write)
-            save_tower(encoder, weights)
-            digest, params = encoder_digest(encoder), sum(p.numel() for p in encoder.parameters())
-            held = pretext_scores(None, heads, held_frames, held_labels, features=frame_encoder_features(encoder))
-        else:
-            from route2step.modules.models import TINY_SIZES
-            width = TINY_SIZES[vc.size]['text']['hidden_size']
-            tower = build_tower(vc.size, seed=vc.seed)
-            heads = pretext_heads(merged_token_count(vc.frame_width, vc.frame_height, vc.image_size), width, vc.columns, seed=vc.seed)
-            hist = train_tower(tower, heads, frames, labels, vc, progress=progress, log=write)
-            save_tower(tower, weights)
-            digest, params = tower_digest(tower), sum(p.numel() for p in tower.parameters())
-            held = pretext_scores(tower, heads, held_frames, held_labels, vc.image_size)
-    finally: log.close()
-    torch.save(heads.state_dict(), out / 'heads.pt')
-    summary = {'key': key, 'encoder': 'frame_encoder' if recurrent else 'tower', 'digest': digest, 'frames': len(frames), 'steps': len(hist),
-               'parameters': params, 'final_loss': hist[-1]['loss'] if hist else None, 'held_out': held, 'train_seconds': time.time() - t0}
-    with atomic_write(done) as f: json.dump(summary, f, indent=1)
-    return summary

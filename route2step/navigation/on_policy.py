@@ -22,9 +22,9 @@ from .agent import advance_true_step
 from ..modules.sft import expert_chunk_from, state_samples, read_samples, write_samples
 
 # %% auto #0
-__all__ = ['ON_POLICY_MODULES', 'OnPolicySettings', 'on_policy_settings', 'on_policy_samples', 'round_episodes',
-           'round_episode_ids', 'restore_expert_path', 'ExpertMixedPolicy', 'make_rollout_agent', 'on_policy_run',
-           'rounds_done', 'run_on_policy_rounds', 'visited_sequences', 'recurrent_rounds']
+__all__ = ['ON_POLICY_MODULES', 'OnPolicySettings', 'on_policy_samples', 'round_episodes', 'round_episode_ids',
+           'replace_final_checkpoint', 'write_stage_history', 'restore_expert_path', 'ExpertMixedPolicy',
+           'make_rollout_agent', 'on_policy_run', 'rounds_done', 'visited_sequences', 'recurrent_rounds']
 
 # %% ../../nbs/33_on_policy.ipynb #1444c26a
 ON_POLICY_MODULES = ('mag', 'unified')
@@ -41,15 +41,6 @@ class OnPolicySettings:
     expert_share: float = 0.0
     epochs: float | None = None         # the recurrent backbone's budget per round: epochs over its training sequences (max_steps where None)
     fixed_episodes: bool = False        # every round on the same episodes (every episode_stride-th from the first), leaving the rest of train
-
-def on_policy_settings(cfg: dict, module: str) -> OnPolicySettings | None:
-    "The on-policy rounds of `module` in profile `cfg` (None: none; MIA never has any)."
-    if module not in ON_POLICY_MODULES: return None
-    from route2step.layout import profile_settings
-    S = profile_settings(cfg).sft                                  # checked: the schema's OnPolicy section is this dataclass's fields
-    M = getattr(S, module)
-    v = M.on_policy if 'on_policy' in M.model_fields_set else S.on_policy
-    return None if v is None else OnPolicySettings(**v.model_dump())
 
 # %% ../../nbs/33_on_policy.ipynb #fcff4fb7
 def on_policy_samples(records: Sequence[dict], episodes: dict, trajectories: dict, alignments: dict, env, module: str,
@@ -90,7 +81,7 @@ def round_episode_ids(episodes: Sequence, op: OnPolicySettings | None) -> set[st
     return {e.episode_id for r in range(1, op.rounds + 1) for e in round_episodes(episodes, op.episode_stride, r, op.fixed_episodes)}
 
 # %% ../../nbs/33_on_policy.ipynb #177a330e
-def _replace_final(src: Path, out: Path) -> None:
+def replace_final_checkpoint(src: Path, out: Path) -> None:
     tmp = out / 'final.tmp'
     shutil.rmtree(tmp, ignore_errors=True); shutil.copytree(src, tmp)
     old = out / 'final.old'
@@ -98,7 +89,7 @@ def _replace_final(src: Path, out: Path) -> None:
     if (out / 'final').exists(): (out / 'final').rename(old)
     tmp.rename(out / 'final'); shutil.rmtree(old, ignore_errors=True)
 
-def _write_history(out: Path, h: dict) -> None:
+def write_stage_history(out: Path, h: dict) -> None:
     with atomic_write(out / 'history.json') as f: f.write(json.dumps(h, indent=1))
 
 def restore_expert_path(out_dir) -> dict:
@@ -107,8 +98,8 @@ def restore_expert_path(out_dir) -> dict:
     if h.get('on_policy') is not None:
         src = out / 'expert_path' / 'final'
         if not (src / 'config.json').exists(): raise FileNotFoundError(f"{src}: the expert-path checkpoint of {out} is missing; retrain with --force")
-        _replace_final(src, out); shutil.rmtree(out / 'on_policy', ignore_errors=True)
-        h.pop('on_policy'); _write_history(out, h)
+        replace_final_checkpoint(src, out); shutil.rmtree(out / 'on_policy', ignore_errors=True)
+        h.pop('on_policy'); write_stage_history(out, h)
     return h
 
 class ExpertMixedPolicy:
@@ -159,68 +150,6 @@ def rounds_done(h: dict, op: OnPolicySettings | None) -> bool:
     if op is None: return rec is None
     return rec is not None and rec.get('settings') == asdict(op) and len(rec.get('rounds', [])) == op.rounds
 
-def run_on_policy_rounds(root, cfg: dict, module: str, out_dir, *, progress: bool = True) -> dict:
-    "The on-policy rounds of a Qwen2.5-VL `module` in its stage folder `out_dir` (see above; the recurrent backbone's: `recurrent_rounds`); the stage's history."
-    from route2step.modules.sft import stage_settings, TrainConfig, train_sft, profile_feature_store, cache_sample_features
-    from route2step.alignment.sources import load_profile_split, split_alignments, env_factory, profile_frame_source
-    from route2step.navigation.evaluate import evaluate
-    from route2step.modules.models import load_local
-    from route2step.navigation.variants import variant_settings
-    root, out = Path(root), Path(out_dir)
-    op, st = on_policy_settings(cfg, module), stage_settings(cfg, module)
-    if op is None: return restore_expert_path(out)
-    h = json.loads((out / 'history.json').read_text())
-    rec = h.get('on_policy')
-    if rec is not None and rec.get('settings') != asdict(op):
-        h = restore_expert_path(out); rec = None                              # changed settings: from the expert path again
-    if rec is None:
-        shutil.rmtree(out / 'expert_path', ignore_errors=True); shutil.rmtree(out / 'on_policy', ignore_errors=True)
-        shutil.copytree(out / 'final', out / 'expert_path' / 'final')
-        rec = {'settings': asdict(op), 'rounds': []}
-        h['on_policy'] = rec; _write_history(out, h)
-    template = TEMPLATES[st['template']]
-    sp = load_profile_split(root, cfg, 'train')
-    al = split_alignments(root, cfg, 'train', st['alignment'])
-    eps = [e for e in sp.episodes if e.episode_id in al]
-    by_id = {e.episode_id: e for e in eps}
-    V = variant_settings(cfg)
-    make_env = env_factory(root, cfg, width=st['frame_width'], height=st['frame_height'])
-    expert = read_samples(out / 'samples.jsonl')
-    states = []
-    for r in range(1, op.rounds + 1):
-        rd = out / 'on_policy' / f'round{r}'
-        if r <= len(rec['rounds']): states += read_samples(rd / 'samples.jsonl'); continue
-        t0 = time.time()
-        mine = round_episodes(eps, op.episode_stride, r)
-        make_agent = partial(make_rollout_agent, module, str(out / 'final'), {e.episode_id: al[e.episode_id] for e in mine},
-                             {e.episode_id: sp.trajectories[e.episode_id] for e in mine}, st['template'], st['cache_features'], op.reach_m,
-                             op.expert_share, st['seed'] * 1000 + r)
-        recs = evaluate(make_env, make_agent, mine, rd / 'rollouts.jsonl', shard=(0, 1), workers=V['workers'],
-                        max_steps=op.rollout_steps or V['max_steps'], progress=progress,
-                        run=on_policy_run, desc=f'{module} on-policy round {r}: rollouts')
-        env = env_factory(root, cfg, render=False)()
-        try: new = on_policy_samples(recs, by_id, sp.trajectories, al, env, module, template, op.reach_m, r)
-        finally: env.close()
-        write_samples(new, rd / 'samples.jsonl')
-        states += new
-        fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-        samples = expert + states
-        train = {**st['train'], 'max_steps': op.max_steps, 'learning_rate': op.learning_rate}
-        model, proc = load_local(out / 'final')
-        features = profile_feature_store(root, cfg, model, fs, st['image_size']) if st['cache_features'] else None
-        if features is not None: cache_sample_features(features, samples, progress)
-        try: res = train_sft(model, proc, samples, fs, rd, TrainConfig(seed=st['seed'], **train), template=template, progress=progress, features=features)
-        finally: fs.close()
-        _replace_final(rd / 'final', out)
-        scored = [x for x in recs if not x.get('excluded')]
-        rec['rounds'].append({'round': r, 'episodes': len(mine), 'SR': 100.0 * float(np.mean([x['SR'] for x in scored])) if scored else None,
-                              'collisions_per_episode': float(np.mean([x['collisions'] for x in recs])),
-                              'called_stop': int(sum(x['called_stop'] for x in recs)), 'samples': len(new),
-                              'first_actions': dict(Counter(s['target'].split(',')[0].strip() for s in new)),
-                              'training_samples': len(samples), 'seconds': time.time() - t0})
-        h['on_policy'] = rec; _write_history(out, h)
-    return h
-
 # %% ../../nbs/33_on_policy.ipynb #84e825bc
 def visited_sequences(kind: str, records: Sequence[dict], episodes: dict, trajectories: dict, alignments: dict, env,
                       reach_m: float = 1.0, source: str = 'on-policy'):
@@ -270,7 +199,7 @@ def recurrent_rounds(module: str, out_dir, base, features, episodes: Sequence, t
         shutil.rmtree(out / 'expert_path', ignore_errors=True); shutil.rmtree(out / 'on_policy', ignore_errors=True)
         shutil.copytree(out / 'final', out / 'expert_path' / 'final')
         rec = {'settings': asdict(op), 'rounds': []}
-        h['on_policy'] = rec; _write_history(out, h)
+        h['on_policy'] = rec; write_stage_history(out, h)
     by_id = {e.episode_id: e for e in episodes}
     sets = [base]
     for r in range(1, op.rounds + 1):
@@ -294,13 +223,13 @@ def recurrent_rounds(module: str, out_dir, base, features, episodes: Sequence, t
         rows = features.rows(np.repeat(np.array(train.scene_ids, dtype=object), train.lengths), train.poses)
         cfg = replace(train_config, learning_rate=op.learning_rate, max_steps=op.max_steps, epochs=op.epochs)
         train_recurrent(load_recurrent(out / 'final', module), train, rows, features.array, rd, cfg, settings, progress=progress)
-        _replace_final(rd / 'final', out)
+        replace_final_checkpoint(rd / 'final', out)
         scored = [x for x in recs if not x.get('excluded')]
         rec['rounds'].append({'round': r, 'episodes': len(mine), 'SR': 100.0 * float(np.mean([x['SR'] for x in scored])) if scored else None,
                               'collisions_per_episode': float(np.mean([x['collisions'] for x in recs])),
                               'called_stop': int(sum(x['called_stop'] for x in recs)), 'samples': new.n_states,
                               'first_actions': {a: int((new.actions == i).sum()) for i, a in enumerate(('stop', 'forward', 'left', 'right'))},
                               'training_samples': train.n_states, 'seconds': time.time() - t0})
-        h['on_policy'] = rec; _write_history(out, h)
+        h['on_policy'] = rec; write_stage_history(out, h)
     save_sequences(SequenceSet.concat(sets), out / 'sequences.npz')
     return rec

@@ -18,8 +18,7 @@ from .video import video_name, imageio_module
 # %% auto #0
 __all__ = ['REPORT_METRICS', 'BUNDLE_MARK', 'MAIN_RESULTS_METHODS', 'records_folder', 'check_records', 'run_records',
            'episode_rows', 'method_summary', 'paired_rows', 'render_report', 'report_html', 'write_report',
-           'check_page', 'headless_chromium', 'check_bundle_dest', 'write_bundle', 'report_settings', 'profile_report',
-           'profile_instructions']
+           'check_page', 'headless_chromium', 'check_bundle_dest', 'write_bundle']
 
 # %% ../../nbs/49_run_report.ipynb #cd400155
 REPORT_METRICS = ('SR', 'SPL', 'NE', 'nDTW', 'collisions', 'steps')
@@ -461,47 +460,3 @@ def write_bundle(run_dir, dest, *, methods: Sequence[str] | None = None, pair: S
 
 # %% ../../nbs/49_run_report.ipynb #e4025c38
 MAIN_RESULTS_METHODS = ('unified', 'expert_path', 'level_separated', 'true_progress_mag')
-
-def report_settings(cfg: dict) -> dict:
-    "The checked profile's `report:` section with its defaults (see above); `explicit`: the profile names the methods itself."
-    from route2step.layout import profile_settings
-    R = profile_settings(cfg).report
-    return {'methods': list(R.methods), 'videos': R.videos, 'pair': list(R.pair), 'explicit': 'methods' in R.model_fields_set}
-
-def profile_report(root, cfg: dict, *, progress: bool = False) -> dict:
-    "The videos and the report page of a profile's run (see above): {'report': path, 'videos': [paths], 'methods': [...]}."
-    from route2step.navigation.variants import pick_episodes
-    from route2step.navigation.video import profile_videos
-    S = report_settings(cfg)
-    from route2step.layout import run_layout
-    run = run_layout(root, cfg).run
-    folder = records_folder(run)
-    have = [m for m in S['methods'] if (folder / f'{m}.jsonl').exists()]
-    if S['explicit'] and len(have) < len(S['methods']):
-        missing = [m for m in S['methods'] if m not in have]
-        raise FileNotFoundError(f"{cfg.get('_path')}: report.methods names {', '.join(missing)}, which have no records in {folder}")
-    if not have: raise FileNotFoundError(f"{folder}: none of {', '.join(S['methods'])} has records; run `route2step evaluate --profile {cfg['profile']}`")
-    runs = run_records(run, have)
-    common = [str(r['episode_id']) for r in runs[have[0]] if all(str(r['episode_id']) in {str(x['episode_id']) for x in runs[m]} for m in have)]
-    ids = pick_episodes(common, S['videos']) if S['videos'] else []
-    videos = []
-    if ids:
-        try: imageio_module()
-        except ImportError as e: print(f"report: no episode videos ({e}); the page links none", flush=True); ids = []
-    for m in have:
-        if ids: videos += profile_videos(root, cfg, folder / f'{m}.jsonl', episode_ids=ids, progress=progress)
-    pair = S['pair'] if all(m in have for m in S['pair']) else None
-    title, instructions = f"route2step run report: profile {cfg['profile']}", profile_instructions(root, cfg)
-    page = write_report(run, methods=have, pair=pair, title=title, instructions=instructions)
-    return {'report': page, 'videos': videos, 'methods': have, 'pair': pair, 'title': title, 'instructions': instructions}
-
-def profile_instructions(root, cfg: dict) -> dict[str, str]:
-    "Episode id → instruction of the profile's evaluation split (for records written before records carried it); {} where the split is not here."
-    from route2step.alignment.sources import load_profile_split
-    from route2step.navigation.variants import variant_settings
-    split = variant_settings(cfg)['eval_split']
-    try: sp = load_profile_split(root, cfg, split)
-    except (OSError, ValueError, KeyError, EOFError) as e:
-        print(f"report: no instructions from the {split} split of profile {cfg['profile']} ({type(e).__name__}: {e})", flush=True)
-        return {}
-    return {e.episode_id: e.instruction_text for e in sp.episodes}

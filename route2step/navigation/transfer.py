@@ -13,7 +13,7 @@ import numpy as np
 
 # %% auto #0
 __all__ = ['TRANSFER_POLICIES', 'TRANSFER_MIA', 'TextPolicy', 'ServedPolicy', 'make_transfer_agent', 'transfer_path',
-           'evaluate_transfer', 'transfer_table']
+           'transfer_table']
 
 # %% ../../nbs/44_transfer.ipynb #f6540608
 class TextPolicy(Protocol):
@@ -60,23 +60,6 @@ def transfer_path(eval_dir, policy: str, with_mia: bool) -> Path:
     if policy == 'unified+SG' and not with_mia: return Path(eval_dir) / 'unified.jsonl'
     return Path(eval_dir) / f"transfer_{policy}_{'mia' if with_mia else 'base'}.jsonl"
 
-def evaluate_transfer(root, cfg: dict, policy: str, with_mia: bool, *, workers: int | None = None, progress: bool = True) -> list[dict]:
-    "Evaluate one transfer setting (see above) on the profile's evaluation episodes."
-    from route2step.navigation.evaluate import evaluate
-    from route2step.alignment.sources import load_profile_split
-    from route2step.layout import run_layout, profile_settings
-    from route2step.alignment.sources import model_env_factory
-    from route2step.navigation.variants import variant_settings, pick_episodes
-    if policy not in TRANSFER_POLICIES: raise ValueError(f"unknown transfer policy {policy!r}; known: {', '.join(TRANSFER_POLICIES)}")
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = profile_settings(cfg).sft
-    sp = load_profile_split(root, cfg, V['eval_split'])
-    eps = pick_episodes(sp.episodes, V['eval_episodes'])
-    make_agent = partial(make_transfer_agent, policy, with_mia, str(P.models), s.template, cache_features=s.cache_features)
-    make_agent()                                           # a missing checkpoint fails here, before any worker starts
-    make_env = model_env_factory(root, cfg)
-    return evaluate(make_env, make_agent, eps, transfer_path(P.eval, policy, with_mia), shard=(0, 1), workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=f"transfer {policy} {'+MIA' if with_mia else 'base'}", lockstep=V['lockstep'])
 
 def transfer_table(records: dict, n_boot: int = 2000, seed: int = 0):
     "Rows (policy, setting) with NE/OS/SR/SPL/nDTW and 95% CIs, and the +MIA minus base differences."

@@ -15,21 +15,16 @@ from functools import partial
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from ..alignment import sources
 from ..core import atomic_write
-from ..layout import run_layout, profile_settings
-from ..alignment.sources import split_and_alignments
 
 # %% auto #0
 __all__ = ['VARIANTS', 'RELEASED_METHOD', 'CHECKPOINTS', 'CHECKPOINT_MODULES', 'SEEDED', 'RELEASED_FOLDERS', 'METRICS',
            'PAPER_ORDER', 'Variant', 'seeded', 'unseeded', 'variant_seeds', 'variant_checkpoints', 'variant_runs',
-           'checkpoints_needed', 'correction_config', 'correction_sequences', 'variant_settings', 'pick_episodes',
-           'use_one_cpu_thread', 'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'corrective_episodes',
-           'collect_rollouts', 'finetune_config', 'train_checkpoint', 'finetune_samples', 'submission_path',
-           'records_path', 'evaluate_variant', 'evaluate_true_progress', 'make_true_progress_agent', 'released_backend',
-           'make_released_agent', 'released_models_dir', 'evaluate_released', 'supervision_used', 'seed_mean_records',
-           'variant_table', 'ordering', 'detection_counts', 'recovering_detection', 'recovery_triggered',
-           'recovery_routing_rows']
+           'checkpoints_needed', 'correction_config', 'correction_sequences', 'pick_episodes', 'use_one_cpu_thread',
+           'make_mag_policy', 'make_unified_agent', 'make_variant_agent', 'corrective_episodes', 'finetune_samples',
+           'make_true_progress_agent', 'released_backend', 'make_released_agent', 'supervision_used',
+           'seed_mean_records', 'variant_table', 'ordering', 'detection_counts', 'recovering_detection',
+           'recovery_triggered', 'recovery_routing_rows']
 
 # %% ../../nbs/43_variants.ipynb #128b8287
 @dataclass(frozen=True)
@@ -117,16 +112,6 @@ def correction_sequences(base, corrective: Mapping, sets: Sequence[str]):
     return SequenceSet.concat([base, *(corrective[k] for k in sets)])
 
 # %% ../../nbs/43_variants.ipynb #0181881d
-def variant_settings(cfg: dict) -> dict:
-    """The checked profile's `variants:` section: its typed settings (the schema's defaults filled in), with `rollouts`
-    and `finetune` as written (the rollouts' and correction checkpoints' keys are made of them)."""
-    V = profile_settings(cfg).variants
-    v = cfg.get('variants')
-    if not v: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the profile has no 'variants:' section (rollouts, fine-tuning, evaluation)")
-    return {'rollout_episodes': V.rollout_episodes, 'rollouts': dict(v.get('rollouts') or {}), 'finetune': dict(v.get('finetune') or {}),
-            'replay': V.replay, 'eval_episodes': V.eval_episodes, 'eval_split': V.eval_split, 'max_steps': V.max_steps,
-            'workers': V.workers, 'lockstep': V.lockstep, 'seeds': V.seeds, 'names': list(V.names)}
-
 def pick_episodes(episodes: Sequence, n: int | None) -> list:
     "`n` episodes spread evenly over the list (all when n is None or larger)."
     eps = list(episodes)
@@ -175,126 +160,6 @@ def corrective_episodes(episodes: Sequence, rounds: Sequence) -> list:
     used = set().union(*(round_episode_ids(episodes, op) for op in rounds)) if rounds else set()
     return [e for e in episodes if e.episode_id not in used]
 
-def collect_rollouts(root, cfg: dict, *, progress: bool = True, workers: int | None = None, split: str = 'train') -> dict:
-    """The corrective rollouts of `split` with the expert-path MAG (`rollouts.collect_rollouts`): on train, every episode no
-    on-policy round uses (or `variants.rollout_episodes` of them), `variants.rollouts.passes` times; on another split (the
-    MIA execution-state check on val_seen) every episode once. Then the corrective sets and their account, in
-    `rollouts/` (train) or `rollouts/<split>/`."""
-    from route2step.navigation.rollouts import (RolloutConfig, collect_rollouts as collect, corrective_sequences, supervision_account,
-                                                qwen_samples, write_supervision)
-    from route2step.navigation.on_policy import on_policy_settings
-    from route2step.modules.recurrent import is_recurrent_checkpoint, save_sequences
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = profile_settings(cfg).sft
-    out = P.rollouts if split == 'train' else P.rollouts / split
-    done = out / 'supervision_account.json'
-    mag = P.models / 'mag' / 'final'
-    if not (mag / 'config.json').exists(): raise FileNotFoundError(f"{mag}: no expert-path MAG (run `route2step train --module mag`)")
-    from route2step.provenance import sha256_file
-    rc = RolloutConfig(**V['rollouts'])
-    if split != 'train': rc = replace(rc, passes=1)
-    # what made the data: the settings, the MAG weights themselves (not where the repository happens to live) and the record format
-    key = {'split': split, 'episodes': V['rollout_episodes'] if split == 'train' else None, 'rollouts': asdict(rc),
-           'rounds': [asdict(op) if op else None for op in (on_policy_settings(cfg, 'mag'), on_policy_settings(cfg, 'unified'))],
-           'mag_sha256': sha256_file(mag / 'model.safetensors')[:16], 'format': 3}
-    if done.exists() and json.loads(done.read_text()).get('key') == key: return json.loads(done.read_text())
-    sp, al = split_and_alignments(root, cfg, split)
-    eps = [e for e in sp.episodes if e.episode_id in al]
-    if split == 'train':
-        eps = pick_episodes(corrective_episodes(eps, [on_policy_settings(cfg, m) for m in ('mag', 'unified')]), V['rollout_episodes'])
-    make_env = sources.model_env_factory(root, cfg)
-    recurrent = is_recurrent_checkpoint(mag)
-    features = None
-    if recurrent:
-        from route2step.pipeline.stages import recurrent_features
-        features = recurrent_features(root, cfg)
-    recs = collect(make_env, make_mag_policy(str(mag), s.template, s.cache_features), eps, sp.trajectories, al, out / 'rollouts.jsonl', rc,
-                   lockstep=V['lockstep'], on_frames=features.add if features is not None else None, progress=progress,
-                   desc=f'rollouts ({split})')
-    if features is not None: features.flush()
-    env = make_env()
-    by_id = {e.episode_id: e for e in eps}
-    try:
-        sets = corrective_sequences(recs, by_id, sp.trajectories, al, env)
-        acc = supervision_account(recs, sets) | {'key': key}
-        if recurrent:
-            for k, v in sets.items(): save_sequences(v, out / f'{k}.npz')
-            from route2step.layout import shown
-            acc['files'] = {k: f'{k}.npz' for k in sets}
-        else:
-            from route2step.modules.interface import TEMPLATES
-            write_supervision(qwen_samples(recs, by_id, sp.trajectories, al, env, template=TEMPLATES[s.template]), {}, out)
-    finally: env.close()
-    out.mkdir(parents=True, exist_ok=True)
-    with atomic_write(done) as f: f.write(json.dumps(acc, indent=1))
-    return acc
-
-def finetune_config(cfg: dict, seed: int = 0):
-    "The Qwen2.5-VL backbone's correction TrainConfig: `variants.finetune` over the defaults (the recurrent backbone's: `correction_config`)."
-    from route2step.modules.sft import TrainConfig
-    return TrainConfig(seed=seed, **{k: v for k, v in variant_settings(cfg)['finetune'].items() if k != 'epochs'})
-
-def train_checkpoint(root, cfg: dict, name: str, *, progress: bool = True, force: bool = False) -> dict:
-    """Fine-tune correction checkpoint `name` (see `CHECKPOINTS`; `<name>.s<seed>` with another seed); cached by what made
-    it. The recurrent backbone: `correction_config` over `correction_sequences` (the official stage 2); the Qwen2.5-VL
-    backbone: its correction samples with as many replayed D_E samples."""
-    from route2step.modules.sft import read_samples, train_sft, TrainConfig, stage_settings
-    from route2step.alignment.sources import profile_frame_source
-    from route2step.modules.models import load_local
-    from route2step.modules.interface import TEMPLATES
-    from route2step.modules.recurrent import is_recurrent_checkpoint
-    from route2step.provenance import sha256_file
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    kind, seed = unseeded(name)
-    if kind not in CHECKPOINTS: raise ValueError(f"unknown correction checkpoint {name!r}; known: {', '.join(CHECKPOINTS)} (and <name>.s<seed>)")
-    base, sets = CHECKPOINTS[kind]
-    base_dir = P.models / base
-    if not (base_dir / 'final' / 'config.json').exists():
-        raise FileNotFoundError(f"{base_dir / 'final'}: no expert-path checkpoint '{base}' (run `route2step train --module {base}`)")
-    st = stage_settings(cfg, base)
-    out = P.models / name
-    h = out / 'history.json'
-    acc_path = P.rollouts / 'supervision_account.json'
-    if sets and not acc_path.exists(): raise FileNotFoundError(f"{acc_path}: no corrective rollouts (run `route2step rollouts`)")
-    key = {'base': base, 'base_sha256': sha256_file(base_dir / 'final' / 'model.safetensors')[:16], 'sets': list(sets),
-           'rollouts': json.loads(acc_path.read_text())['key'] if sets else None, 'finetune': V['finetune'], 'seed': st['seed'] * 1000 + seed}
-    if st.get('backbone') == 'recurrent': key['recurrent'] = st['recurrent']      # the loss weights and sizes it trains with
-    if not force and h.exists() and (out / 'final' / 'config.json').exists() and json.loads(h.read_text()).get('key') == key:
-        return json.loads(h.read_text())
-    if is_recurrent_checkpoint(base_dir / 'final'):
-        from route2step.modules.recurrent import load_sequences, load_recurrent, train_recurrent, RecurrentSettings
-        from route2step.pipeline.stages import recurrent_features
-        corrective = {k: load_sequences(P.rollouts / f'{k}.npz') for k in sets}
-        seqs = correction_sequences(load_sequences(base_dir / 'sequences.npz'), corrective, sets)
-        ff = recurrent_features(root, cfg)
-        try:
-            rows = ff.rows([s_ for s_, n in zip(seqs.scene_ids, seqs.lengths) for _ in range(n)], seqs.poses, progress=progress)
-            config = correction_config(TrainConfig(seed=st['seed'], **st['train']), V['finetune'], seed=key['seed'])
-            import shutil
-            shutil.rmtree(out / 'final', ignore_errors=True)
-            hist = train_recurrent(load_recurrent(base_dir / 'final', base), seqs, rows, ff.array, out, config, RecurrentSettings(**profile_settings(cfg).sft.recurrent.model_dump()), progress=progress)
-        finally: ff.frame_source.close()
-        hist.update({'key': key, 'correction_samples': sum(corrective[k].n_states for k in sets), 'correction_targets': sum(corrective[k].targets() for k in sets),
-                     'replay_samples': seqs.n_states - sum(corrective[k].n_states for k in sets)})
-        h.write_text(json.dumps(hist, indent=1))
-        return hist
-    new = [x for k in sets for x in read_samples(P.rollouts / f'{k}.jsonl')]
-    expert = read_samples(base_dir / 'samples.jsonl')
-    samples = finetune_samples(new, expert, seed=key['seed'], replay=V['replay']) if new else expert
-    fs = profile_frame_source(root, cfg, st['frame_width'], st['frame_height'])
-    model, proc = load_local(base_dir / 'final')
-    features = None
-    if st['cache_features'] and all(s_.get('frames') for s_ in samples):   # rollout frames are poses in the embedded world
-        from route2step.modules.sft import profile_feature_store, cache_sample_features
-        features = profile_feature_store(root, cfg, model, fs, st['image_size'])
-        cache_sample_features(features, samples, progress)
-    res = train_sft(model, proc, samples, fs, out, finetune_config(cfg, key['seed']), template=TEMPLATES[st['template']],
-                    progress=progress, features=features)
-    fs.close()
-    hist = json.loads(h.read_text()) if h.exists() else {}
-    hist.update({'key': key, 'correction_samples': len(new), 'replay_samples': len(samples) - len(new)})
-    h.write_text(json.dumps(hist, indent=1))
-    return hist
 
 def finetune_samples(new: Sequence[dict], expert: Sequence[dict], seed: int = 0, replay: float = 1.0) -> list[dict]:
     "The Qwen2.5-VL backbone's fine-tune set: the correction samples plus `replay` × as many D_E samples (without replacement, seeded), shuffled."
@@ -304,69 +169,6 @@ def finetune_samples(new: Sequence[dict], expert: Sequence[dict], seed: int = 0,
     rng.shuffle(out)
     return out
 
-def submission_path(root, cfg: dict, name: str, split: str, dataset: str = 'r2r') -> Path:
-    "Where `evaluate_variant` writes a test split's leaderboard file: runs/<profile>/eval/[rxr/]<split>/<variant>_predictions.json(l)."
-    return records_path(root, cfg, name, split, dataset).with_name(f'{name}_predictions.json')
-
-def records_path(root, cfg: dict, name: str, split: str | None = None, dataset: str = 'r2r') -> Path:
-    """Where `evaluate_variant` (and `route2step evaluate`) keeps a method's records: runs/<profile>/eval/<name>.jsonl on the
-    profile's evaluation split, eval/<split>/<name>.jsonl on another; RxR's under eval/rxr/ in the same way."""
-    from route2step.alignment.sources import checked_dataset
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    d = P.eval / ('' if checked_dataset(cfg, dataset) == 'r2r' else dataset)
-    if name == RELEASED_METHOD: return d / f'{RELEASED_METHOD}.jsonl'            # the released checkpoints: the evaluation split only
-    return d / f'{name}.jsonl' if split in (None, V['eval_split']) else d / split / f'{name}.jsonl'
-
-def evaluate_variant(root, cfg: dict, name: str, *, shard=None, workers: int | None = None, progress: bool = True,
-                     split: str | None = None, dataset: str = 'r2r') -> list[dict]:
-    """Evaluate variant `name` on the profile's evaluation episodes; per-episode records in runs/<profile>/eval/<name>.jsonl.
-
-    Another `split` goes to eval/<split>/<name>.jsonl with all its episodes. A test split (no goals) is run, not scored,
-    and its records are written as VLN-CE's leaderboard submission (`evaluate.write_submission`, `submission_path`;
-    RxR-format lines when the episodes carry instruction ids). `dataset='rxr'`: the RxR-CE English guide episodes of the
-    same split (`sources.load_profile_split`), records under eval/rxr/ (`records_path`)."""
-    from route2step.navigation.evaluate import evaluate, write_submission, default_shard
-    from route2step.alignment.sources import load_profile_split
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    if name == RELEASED_METHOD: return evaluate_released(root, cfg, shard=shard, workers=workers, progress=progress, dataset=dataset)
-    if unseeded(name)[0] not in VARIANTS: raise ValueError(f"unknown variant {name!r}; known: {', '.join(VARIANTS)}, {RELEASED_METHOD}")
-    s = profile_settings(cfg).sft
-    own = split in (None, V['eval_split'])
-    sp = load_profile_split(root, cfg, V['eval_split'] if own else split, dataset)
-    eps = pick_episodes(sp.episodes, V['eval_episodes']) if own else list(sp.episodes)
-    make_agent = partial(make_variant_agent, name, str(P.models), s.template, s.cache_features)
-    make_agent_check = make_agent()                       # fail here, before any worker starts, when a checkpoint is missing
-    del make_agent_check
-    make_env = sources.model_env_factory(root, cfg, dataset)                  # sliding as the official evaluation (sources.slides_along_walls)
-    out = records_path(root, cfg, name, split, dataset)
-    from route2step.navigation.evaluate import run_episode                   # SPL's shortest path as the released protocol takes it
-    recs = evaluate(make_env, make_agent, eps, out, shard=shard, workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=name, lockstep=V['lockstep'],
-                    run=partial(run_episode, shortest_path=sources.released_options(cfg, dataset).spl_shortest_path))
-    if sp.is_test and (shard or default_shard())[1] == 1:
-        rxr = all(e.instruction_id is not None for e in eps)
-        dest = submission_path(root, cfg, name, split, dataset)
-        write_submission(recs, dest.with_suffix('.jsonl') if rxr else dest, episodes=eps, format='rxr' if rxr else 'r2r')
-    return recs
-
-def evaluate_true_progress(root, cfg: dict, checkpoint: str = 'mag', *, workers: int | None = None, progress: bool = True,
-                           reach_m: float = 1.0) -> list[dict]:
-    """MAG checkpoint `checkpoint` driven by the true active sub-instruction (`agent.TrueProgressAgent`) on the variants'
-    evaluation episodes; records in runs/<profile>/eval/true_progress_<checkpoint>.jsonl."""
-    from route2step.navigation.evaluate import evaluate
-    from route2step.navigation.agent import true_progress_run
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    s = profile_settings(cfg).sft
-    if not (P.models / checkpoint / 'final' / 'config.json').exists():
-        raise FileNotFoundError(f"{P.models / checkpoint / 'final'}: no MAG checkpoint '{checkpoint}' (run `route2step train --module mag`)")
-    sp, al = split_and_alignments(root, cfg, V['eval_split'])
-    eps = [e for e in pick_episodes(sp.episodes, V['eval_episodes']) if e.episode_id in al]
-    make_agent = partial(make_true_progress_agent, str(P.models / checkpoint / 'final'), {e.episode_id: al[e.episode_id] for e in eps},
-                         {e.episode_id: sp.trajectories[e.episode_id] for e in eps}, s.template,
-                         s.cache_features, reach_m)
-    return evaluate(sources.model_env_factory(root, cfg), make_agent, eps, P.eval / f'true_progress_{checkpoint}.jsonl', shard=(0, 1),
-                    workers=workers or V['workers'], max_steps=V['max_steps'], progress=progress, run=true_progress_run,
-                    desc=f'{checkpoint} + true steps', lockstep=V['lockstep'])
 
 def make_true_progress_agent(checkpoint, alignments: dict, trajectories: dict, template: str = 'compact', cache_features: bool = False,
                              reach_m: float = 1.0):
@@ -399,43 +201,6 @@ def make_released_agent(models_dir, mia_url: str | None = None, mag_url: str | N
     t = released_template(mia_resegmentation)
     return Route2StepAgent(MIA(released_backend('mia', models_dir, mia_url, mia_model), t),
                            MAG(released_backend('mag', models_dir, mag_url, mag_model), t))
-
-def released_models_dir(root, cfg: dict) -> Path:
-    "Where a profile keeps the released checkpoints: `<data_root>/models`."
-    d = profile_settings(cfg).data_root
-    if not d: raise ValueError(f"{cfg.get('_path') or cfg.get('profile')}: the released checkpoints need the profile's 'data_root' (they live in <data_root>/models)")
-    d = Path(d)
-    return (d if d.is_absolute() else Path(root) / d) / 'models'
-
-def evaluate_released(root, cfg: dict, *, shard=None, workers: int | None = None, progress: bool = True, dataset: str = 'r2r') -> list[dict]:
-    """The released checkpoints on the profile's evaluation episodes of `dataset`, under the released protocol's options
-    for it (`sources.released_options`: the official script's defaults unless the profile says otherwise); records in
-    runs/<profile>/eval/released.jsonl (RxR: eval/rxr/), and beside them `released.protocol.json`: the options, the
-    languages of the split and which were kept."""
-    import os
-    from route2step.navigation.evaluate import evaluate, run_episode
-    from route2step.alignment.sources import load_profile_split, released_options, split_files
-    from route2step.data import read_episodes
-    from route2step.results import to_jsonable
-    P, V = run_layout(root, cfg), variant_settings(cfg)
-    opts = released_options(cfg, dataset)
-    env = {k: os.environ.get(f'ROUTE2STEP_{k.upper()}') for k in ('mia_url', 'mag_url', 'mia_model', 'mag_model')}
-    make_agent = partial(make_released_agent, str(released_models_dir(root, cfg)), **env, mia_resegmentation=opts.mia_resegmentation)
-    try: make_agent()                                     # a missing checkpoint fails here, before any worker starts
-    except FileNotFoundError as e: raise FileNotFoundError(f"{cfg.get('_path') or cfg.get('profile')}: data_root: {e}") from None
-    sp = load_profile_split(root, cfg, V['eval_split'], dataset)
-    eps = pick_episodes(sp.episodes, V['eval_episodes'])
-    out = records_path(root, cfg, RELEASED_METHOD, V['eval_split'], dataset)
-    every = read_episodes(split_files(root, cfg, V['eval_split'], dataset)[0])
-    langs = lambda es: dict(sorted(Counter(e.language or 'unknown' for e in es).items()))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_write(out.with_name(f'{RELEASED_METHOD}.protocol.json')) as f:
-        json.dump(to_jsonable({'dataset': dataset, 'split': V['eval_split'], 'options': asdict(opts),
-                               'languages_in_split': langs(every), 'languages_kept': langs(sp.episodes),
-                               'episodes_in_split': len(every), 'episodes_kept': len(sp.episodes), 'episodes_evaluated': len(eps)}), f, indent=1)
-    return evaluate(sources.model_env_factory(root, cfg, dataset), make_agent, eps, out, shard=shard, workers=workers or V['workers'],
-                    max_steps=V['max_steps'], progress=progress, desc=RELEASED_METHOD,
-                    run=partial(run_episode, shortest_path=opts.spl_shortest_path))
 
 # %% ../../nbs/43_variants.ipynb #b4108aeb
 def supervision_used(variant: str, account: dict) -> dict:

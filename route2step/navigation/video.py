@@ -24,8 +24,7 @@ __all__ = ['VIDEO_CHOICES', 'ACTION_WORDS', 'NORMAL_RGB', 'RECOVERING_RGB', 'PAN
            'PLACEHOLDER', 'MISSING_GLYPH', 'VIDEO_LAYOUT', 'check_record', 'frame_interface', 'replay', 'TopDownMap',
            'frames_font_path', 'font_covers', 'drawable', 'video_title', 'active_span', 'DrawnText', 'FrameLayout',
            'instruction_lines', 'frame_size', 'frame_layout', 'compose_frame', 'imageio_module', 'write_video',
-           'video_info', 'episode_video', 'select_records', 'video_name', 'write_videos', 'videos_dir', 'records_split',
-           'profile_videos']
+           'video_info', 'episode_video', 'select_records', 'video_name', 'write_videos', 'videos_dir']
 
 # %% ../../nbs/48_video.ipynb #b2e5268e
 VIDEO_CHOICES = ('none', 'failures', 'all')
@@ -463,32 +462,3 @@ def videos_dir(records_path) -> Path:
     if p.parent.name == 'eval': return p.parent.parent / 'videos' / p.stem
     if p.parent.parent.name == 'eval': return p.parent.parent.parent / 'videos' / p.parent.name / p.stem
     return p.parent / 'videos' / p.stem
-
-def records_split(records_path, cfg: dict, split: str | None = None) -> str:
-    "The split a profile's records file was evaluated on (see above); `split` overrides."
-    if split: return split
-    p = Path(records_path)
-    if p.parent.name == 'eval':
-        from route2step.navigation.variants import variant_settings
-        return variant_settings(cfg)['eval_split']
-    if p.parent.parent.name == 'eval': return p.parent.name
-    raise ValueError(f"{p}: not under a profile's eval/ folder, so its split is unknown; pass --split")
-
-def profile_videos(root, cfg: dict, records_path, *, which: str = 'all', episode_ids: Sequence[str] | None = None,
-                   split: str | None = None, method: str | None = None, out_dir=None, force: bool = False,
-                   progress: bool = False) -> list[Path]:
-    "Videos of a profile's records file: those `which` selects, or exactly `episode_ids` (see above)."
-    from route2step.results import read_records
-    from route2step.alignment.sources import load_profile_split, env_factory
-    p = Path(records_path)
-    if not p.exists(): raise FileNotFoundError(f"{p}: no such records file (run `route2step evaluate --profile {cfg['profile']}` first)")
-    recs = read_records(p)
-    if episode_ids is not None:
-        have = {str(r.get('episode_id')): r for r in recs}
-        unknown = [str(e) for e in episode_ids if str(e) not in have]
-        if unknown: raise ValueError(f"{p}: no record of episode(s) {', '.join(unknown)} ({len(have)} records, e.g. {', '.join(list(have)[:5])})")
-        recs, which = [have[str(e)] for e in episode_ids], 'all'
-    sp = load_profile_split(root, cfg, records_split(p, cfg, split))
-    make_env = env_factory(root, cfg, width=PANEL[0], height=PANEL[1])
-    return write_videos(recs, sp.episodes, make_env, out_dir or videos_dir(p), which=which, method=method or p.stem,
-                        fps=4, force=force, source=p, progress=progress)

@@ -9,7 +9,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable
 
-from ..layout import RunLayout, run_layout
+from ..layout import RunLayout
+from .profile import run_layout
 
 # %% auto #0
 __all__ = ['PaperRun', 'paper_run', 'episode_records']

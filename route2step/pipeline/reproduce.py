@@ -14,7 +14,8 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from . import stages as st
-from ..layout import run_layout, shown, under, world_settings, note_run_profile, RUN_PROFILE_NOTE
+from .profile import run_layout, world_settings
+from ..layout import shown, under, note_run_profile, RUN_PROFILE_NOTE
 from .profile import Profile, as_profile
 
 # %% auto #0
@@ -95,8 +96,9 @@ class Pipeline:
 def profile_stages(root, cfg: Profile) -> Pipeline:
     "The declared stages of profile `cfg` (see the table above)."
     cfg = as_profile(cfg)
-    from route2step.alignment.sources import alignment_source, fgr2r_file, profile_datasets, split_files, annotation_file, probe_queries_path
-    from route2step.navigation.variants import checkpoints_needed, records_path, variant_settings, variant_runs, unseeded, CHECKPOINTS
+    from route2step.pipeline.sources import (alignment_source, fgr2r_file, profile_datasets, split_files, annotation_file, probe_queries_path)
+    from route2step.navigation.variants import checkpoints_needed, variant_runs, unseeded, CHECKPOINTS
+    from route2step.pipeline.correction import records_path, variant_settings
     from route2step.navigation.transfer import TRANSFER_POLICIES, transfer_path
     P = cfg.settings
     has_world, modules, variants = bool(world_settings(cfg)), list(P.sft.stages if P.sft else []), bool(cfg.get('variants'))
@@ -198,7 +200,7 @@ def profile_stages(root, cfg: Profile) -> Pipeline:
         stage('report', lambda f: st.run_report(root, cfg, progress=False), 'report', after=evaluations + ['transfer'], alone=True,
               outputs=[L.report])
     if has_world and cfg.get('deploy'):
-        from route2step.deployment.robot import deploy_settings
+        from route2step.pipeline.outputs import deploy_settings
         D = deploy_settings(cfg)
         stage('trials', lambda f: st.run_trials(root, cfg, progress=False), 'trials', after=trained + corrections, alone=True,
               outputs=[L.deploy / m for m in dict.fromkeys([D['method'], *D['controlled']['methods']])])
@@ -384,7 +386,7 @@ def run_stages(pipeline: Pipeline, root, lanes: int, log_dir, timings: dict, *, 
 def real_data_preflight(root, cfg: dict) -> list[str]:
     """What a real-data profile (no embedded world) lacks for its stages: the simulator, the R2R-CE splits, the scenes,
     the base checkpoint and the E-SPA encoder's. Empty when everything is in place; nothing is read beyond existence."""
-    from route2step.alignment.sources import simulator, split_files, scenes_dir
+    from route2step.pipeline.sources import simulator, split_files, scenes_dir
     cfg = as_profile(cfg); S = cfg.settings
     problems = []
     try: sim = simulator(cfg)
@@ -396,7 +398,7 @@ def real_data_preflight(root, cfg: dict) -> list[str]:
             problems.append(' '.join(HABITAT_HINT.split()))
     splits = ['train'] if S.sft.stages else []
     if cfg.get('variants'):
-        from route2step.navigation.variants import variant_settings
+        from route2step.pipeline.correction import variant_settings
         splits += ['train', variant_settings(cfg)['eval_split']]
     for sp in dict.fromkeys(splits):
         try: split_files(root, cfg, sp)
@@ -405,7 +407,7 @@ def real_data_preflight(root, cfg: dict) -> list[str]:
         sd = scenes_dir(root, cfg)
         if not sd.is_dir(): problems.append(f"data_root: {sd} is not a folder (the Matterport3D scenes, <data_root>/scene_datasets; see data_manifests/matterport3d.yaml)")
     except ValueError as e: problems.append(str(e))
-    from route2step.modules.sft import stage_settings, setting_field
+    from route2step.pipeline.training import stage_settings, setting_field
     for m in S.sft.stages:
         b = stage_settings(cfg, m)['base_model']
         if b and not (under(root, b) / 'config.json').exists() and f"{under(root, b)} " not in ' '.join(problems):
@@ -622,7 +624,7 @@ def reproduce(root, cfg: Profile, *, notebooks: Sequence[str] | None = None, lan
             print(f"{cfg.path or cfg.name}: the real-data chain cannot start:\n" + '\n'.join(f"  - {p}" for p in problems) +
                   "\n(see data_manifests/ and `route2step data check`; the README's paper-profile section lists the set-up)", file=sys.stderr)
             return 2
-    if stages: note_run_profile(root, cfg)                # the run folder says which profile made it (see layout)
+    if stages: note_run_profile(root, run_layout(root, cfg).run, cfg['profile'], cfg.get('_path'))                # the run folder says which profile made it (see layout)
     if run_stages(pipeline, root, lanes, L.logs, timings, past=past, rerun=rerun): return 1
     if run_notebooks(root, cfg, nbs, lanes, timings, force=force, past=past): return 1
     if not notebooks and stages: record_reproduce(root, cfg, timings, time.time() - t_start, fresh=fresh, lanes=lanes, tree_peak_mib=memory.stop())

@@ -12,7 +12,8 @@ from typing import Sequence
 
 import numpy as np
 
-from ..layout import run_layout, shown, under, world_settings, profile_path, note_run_profile
+from .profile import run_layout, world_settings, profile_path
+from ..layout import shown, under, note_run_profile
 from .profile import Profile, as_profile
 
 # %% auto #0
@@ -53,7 +54,7 @@ def run_encoder(root, cfg: Profile, *, epochs: int | None = None, force: bool = 
     e = cfg.settings.espa.encoder
     if not e.out: raise ValueError(f"{cfg.path or cfg.name}: espa.encoder.out is needed for an encoder of kind tiny_clip (its folder)")
     from route2step.alignment.encoders import train_world_encoder
-    from route2step.alignment.espa import profile_espa_config
+    from route2step.pipeline.sources import profile_espa_config
     if cfg.settings.world is None: raise ValueError(f"{cfg.path or cfg.name}: the tiny_clip encoder trains on the embedded world, and the profile has no 'world:' section")
     s = train_world_encoder(under(root, cfg.settings.world.out), under(root, e.out), epochs=epochs or e.epochs, stride=e.stride,
                             width=e.frame_width, height=e.frame_height, seed=e.seed, route_weight=e.route_weight,
@@ -86,8 +87,9 @@ def run_espa(root, cfg: Profile, *, split: str = 'val_unseen', episodes=None, gt
     profile's encoder unless `encoder=False`. Writes `out` (default `<run_dir>/espa/<split>_<steps>.jsonl`)."""
     cfg = as_profile(cfg)
     from route2step.data import load_split
-    from route2step.alignment.espa import profile_espa_config, espa_split
-    from route2step.alignment.sources import split_files, env_factory
+    from route2step.pipeline.sources import profile_espa_config
+    from route2step.alignment.espa import espa_split
+    from route2step.pipeline.sources import split_files, env_factory
     if episodes: ep_path, gt_path = Path(episodes), gt
     else: ep_path, gt_path = split_files(root, cfg, split)    # the world's split, or R2R-CE's under the profile's dataset_roots
     sp = load_split(ep_path, gt or gt_path)
@@ -114,7 +116,7 @@ def run_perturb(root, cfg: Profile, *, split: str = 'val_unseen', dataset: str =
     "Write the off-path queries of `split` of `dataset` (default `<run_dir>/probe/<split>_offpath.jsonl`); prints how many were accepted."
     cfg = as_profile(cfg)
     from route2step.alignment.perturb import build_query_set
-    from route2step.alignment.sources import load_profile_split, probe_truth, env_factory, probe_queries_path
+    from route2step.pipeline.sources import load_profile_split, probe_truth, env_factory, probe_queries_path
     sp = load_profile_split(root, cfg, split, dataset)
     truth = probe_truth(root, cfg, split, dataset)
     out = Path(out) if out else probe_queries_path(root, cfg, split, dataset)
@@ -136,18 +138,19 @@ def train_stage(root, cfg: Profile, module: str, *, out_dir=None, max_steps: int
     from dataclasses import asdict
     from route2step.modules.interface import TEMPLATES
     from route2step.modules.models import build_tiny, load_local
-    from route2step.modules.sft import (TrainConfig, cache_sample_features, profile_feature_store, setting_field, stage_samples, stage_settings,
-                                train_sft, training_data_key, write_samples)
-    from route2step.modules.vision import tower_path
+    from route2step.modules.sft import TrainConfig, cache_sample_features, train_sft, write_samples
+    from route2step.pipeline.training import (profile_feature_store, setting_field, stage_samples, stage_settings, training_data_key)
+    from route2step.pipeline.training import tower_path
     from route2step.core import atomic_write
     root = Path(root)
     st = stage_settings(cfg, module)
     if max_steps is not None: st['train']['max_steps'] = max_steps
     if ddp_backend: st['train']['ddp_backend'] = ddp_backend
-    from route2step.navigation.on_policy import on_policy_settings, rounds_done, run_on_policy_rounds
+    from route2step.pipeline.training import on_policy_settings, run_on_policy_rounds
+    from route2step.navigation.on_policy import rounds_done
     op = on_policy_settings(cfg, module)
     distributed = int(os.environ.get('WORLD_SIZE', '1')) > 1     # on-policy rounds run in one process: not under torchrun
-    from route2step.alignment.sources import profile_frame_source
+    from route2step.pipeline.sources import profile_frame_source
     if st.get('backbone') == 'recurrent':                  # VLN-CE-style recurrent policies on arrays (see below)
         if max_steps is not None or ddp_backend: raise ValueError("the recurrent backbone trains in one process for its epochs (no --max-steps, no torchrun)")
         return train_recurrent_stage(root, cfg, module, out_dir=out_dir, force=force, progress=progress)
@@ -195,7 +198,7 @@ def recurrent_features(root, cfg: Profile, progress: bool = False):
     from route2step.modules.cma import FrameEncoder
     from route2step.modules.vision import load_frame_encoder, frame_encoder_path
     from route2step.modules.sequences import FrameFeatures
-    from route2step.alignment.sources import profile_frame_source
+    from route2step.pipeline.sources import profile_frame_source
     L, S = run_layout(root, cfg), cfg.settings.sft
     enc = FrameEncoder()
     try: enc.load_state_dict(load_frame_encoder(frame_encoder_path(L.vision)))
@@ -206,7 +209,7 @@ def recurrent_features(root, cfg: Profile, progress: bool = False):
 
 def sequences_key(root, cfg: Profile, module: str) -> dict:
     "What a module's expert-path sequences are made of: the training data and the module's D_E / DART settings."
-    from route2step.modules.sft import stage_settings, training_data_key
+    from route2step.pipeline.training import stage_settings, training_data_key
     st = stage_settings(cfg, module)
     return {'data': training_data_key(root, cfg, st['alignment']), 'stop_within': st['stop_within'], 'seed': st['seed'],
             'noisy_expert': st['noisy_expert'] if module != 'mia' else None, 'format': 1}
@@ -217,8 +220,8 @@ def run_sequences(root, cfg: Profile, *, modules: Sequence[str] | None = None, f
     import json
     from route2step.modules.recurrent import save_sequences
     from route2step.modules.sequences import expert_path_sequences
-    from route2step.modules.sft import stage_settings
-    from route2step.alignment.sources import split_and_alignments, env_factory
+    from route2step.pipeline.training import stage_settings
+    from route2step.pipeline.sources import split_and_alignments, env_factory
     S = cfg.settings.sft
     if S.backbone != 'recurrent': print(f"profile {cfg.name}: sft.backbone is {S.backbone}; its samples are built by `route2step train`"); return {}
     for k in ('near_goal', 'off_path', 'wall_contact'):
@@ -253,9 +256,11 @@ def train_recurrent_stage(root, cfg: Profile, module: str, *, out_dir=None, forc
     import json
     from route2step.modules.recurrent import (RecurrentConfig, build_recurrent, build_vocab, train_recurrent, RecurrentSettings,
                                               load_sequences, save_sequences)
-    from route2step.modules.sft import TrainConfig, stage_settings
-    from route2step.navigation.on_policy import on_policy_settings, rounds_done, recurrent_rounds
-    from route2step.alignment.sources import load_profile_split, split_alignments, model_env_factory
+    from route2step.modules.sft import TrainConfig
+    from route2step.pipeline.training import stage_settings
+    from route2step.pipeline.training import on_policy_settings
+    from route2step.navigation.on_policy import rounds_done, recurrent_rounds
+    from route2step.pipeline.sources import load_profile_split, split_alignments, model_env_factory
     root, L = Path(root), run_layout(root, cfg)
     st, settings, op = stage_settings(cfg, module), RecurrentSettings(**cfg.settings.sft.recurrent.model_dump()), on_policy_settings(cfg, module)
     out = Path(out_dir) if out_dir else L.models / module
@@ -302,7 +307,7 @@ def train_recurrent_stage(root, cfg: Profile, module: str, *, out_dir=None, forc
 def run_vision(root, cfg: Profile, *, force: bool = False, progress: bool = True) -> dict | None:
     "Pretrain the profile's frame encoder (recurrent backbone) or vision tower; prints its held-out pretext scores. None for a profile without a `vision:` section."
     cfg = as_profile(cfg)
-    from route2step.modules.vision import train_vision_stage
+    from route2step.pipeline.training import train_vision_stage
     if not cfg.get('vision'): print(f"profile {cfg['profile']}: no 'vision:' section; nothing to pretrain"); return None
     s = train_vision_stage(root, cfg, force=force, progress=progress)
     h = s['held_out']
@@ -334,7 +339,7 @@ def run_train(root, cfg: Profile, module: str, *, out=None, max_steps: int | Non
 def run_rollouts(root, cfg: Profile, *, workers: int | None = None, split: str = 'train', progress: bool = True) -> dict:
     "Collect the corrective rollouts of `split` (train: the study's; val_seen: MIA's execution-state check); prints the account."
     cfg = as_profile(cfg)
-    from route2step.navigation.variants import collect_rollouts
+    from route2step.pipeline.correction import collect_rollouts
     acc = collect_rollouts(root, cfg, progress=progress, workers=workers, split=split)
     at = acc['segments_accepted_at_attempt']
     print(f"rollouts ({split}): {acc['episodes']} episodes x {acc['passes']} pass(es), {acc['segments']} segments (accepted at attempt "
@@ -347,7 +352,8 @@ def run_variants(root, cfg: Profile, *, variants: Sequence[str] | None = None, c
                  force: bool = False, progress: bool = True) -> dict[str, dict]:
     "Train the correction checkpoints of `variants` (or exactly `checkpoints`), each with the profile's seeds; prints each one's samples. {checkpoint: history}."
     cfg = as_profile(cfg)
-    from route2step.navigation.variants import checkpoints_needed, train_checkpoint, variant_settings, CHECKPOINTS, unseeded
+    from route2step.navigation.variants import checkpoints_needed, CHECKPOINTS, unseeded
+    from route2step.pipeline.correction import train_checkpoint, variant_settings
     V = variant_settings(cfg)
     todo = [c for c in checkpoints_needed(variants or V['names'], V['seeds']) if unseeded(c)[0] in CHECKPOINTS]   # expert-path ones: run_train
     if checkpoints:
@@ -365,7 +371,8 @@ def episode_videos(root, cfg: Profile, records, which: str | None) -> list[Path]
     "The videos of one records file's episodes that `which` asks for (`failures` or `all`; None or `none`: none); prints where."
     cfg = as_profile(cfg)
     if which in (None, 'none') or not Path(records).exists(): return []
-    from route2step.navigation.video import profile_videos, videos_dir
+    from route2step.pipeline.outputs import profile_videos
+    from route2step.navigation.video import videos_dir
     paths = profile_videos(root, cfg, records, which=which, progress=False)
     print(f"  videos ({which}): {len(paths)} in {shown(videos_dir(records), root)}/", flush=True)
     return paths
@@ -399,7 +406,8 @@ def recovering_detection_table(root, cfg: Profile) -> dict:
     import json
     from route2step.core import atomic_write
     from route2step.modules.recurrent import is_recurrent_checkpoint, load_recurrent, load_sequences
-    from route2step.navigation.variants import recovering_detection, seeded, variant_settings
+    from route2step.navigation.variants import recovering_detection, seeded
+    from route2step.pipeline.correction import variant_settings
     L = run_layout(root, cfg)
     ds = L.rollouts / 'val_seen' / 'D_S.npz'
     if not ds.exists() or not is_recurrent_checkpoint(L.models / 'mia' / 'final'): return {}
@@ -422,7 +430,8 @@ def run_new_houses(root, cfg: Profile, *, seed: int | None = None, progress: boo
     (`run_evaluate(..., world=)`). {run: records}; None without an embedded world or a seed."""
     cfg = as_profile(cfg)
     from route2step.world.worlds import build_world
-    from route2step.navigation.variants import variant_runs, variant_settings
+    from route2step.navigation.variants import variant_runs
+    from route2step.pipeline.correction import variant_settings
     seed = cfg.settings.variants.new_world_seed if seed is None else seed
     if seed is None or not cfg.get('world'): print(f"profile {cfg.name}: no new world to evaluate on (variants.new_world_seed)"); return {}
     ws = world_settings(cfg)
@@ -439,12 +448,13 @@ def run_evaluate(root, cfg: Profile, *, variants: Sequence[str] | None = None, s
     profile evaluated in full (no `variants`) also gets the checks: MAG told the true steps, MIA's execution state on
     val_seen's corrective rollouts; `checks` runs only those."""
     cfg = as_profile(cfg)
-    note_run_profile(root, cfg)                           # the run folder says which profile made its records
+    note_run_profile(root, run_layout(root, cfg).run, cfg['profile'], cfg.get('_path'))   # the run folder says which profile made its records
     if world is not None:
         base, cfg = cfg, profile_on_world(root, cfg, world)
-        note_run_profile(root, base, world=world, run=run_layout(root, cfg).run)
+        note_run_profile(root, run_layout(root, cfg).run, base['profile'], base.get('_path'), world=world)
         print(f"evaluating on the world {world}: records in {run_layout(root, cfg).eval}", flush=True)
-    from route2step.navigation.variants import evaluate_variant, variant_settings, records_path, submission_path, variant_runs, VARIANTS
+    from route2step.pipeline.correction import evaluate_variant, variant_settings, records_path, submission_path
+    from route2step.navigation.variants import variant_runs, VARIANTS
     from route2step.metrics import aggregate
     out = {}
     V = variant_settings(cfg)
@@ -467,7 +477,7 @@ def run_evaluate(root, cfg: Profile, *, variants: Sequence[str] | None = None, s
             print(f"{k}: Recovering recall {v['recall']:.1f}% at precision {v['precision']:.1f}% on {v['states']} val_seen rollout states "
                   f"({v['recovering']} Recovering)")
     if full:                                              # the action level alone
-        from route2step.navigation.variants import evaluate_true_progress
+        from route2step.pipeline.correction import evaluate_true_progress
         out['true_progress_mag'] = recs = evaluate_true_progress(root, cfg, 'mag', workers=workers, progress=progress)
         a = aggregate(recs)
         print(f"mag + true steps: {a['episodes']} episodes  NE {a['NE']:.2f}  OS {a['OS']:.1f}  SR {a['SR']:.1f}  SPL {a['SPL']:.1f}  nDTW {a['nDTW']:.1f}")
@@ -479,8 +489,9 @@ def run_transfer(root, cfg: Profile, *, policies: Sequence[str] | None = None, w
                  progress: bool = True) -> dict[str, list[dict]]:
     "Evaluate the frozen `policies` (default: all) base and +MIA; prints SR, SPL and NE. {'<policy> base|+MIA': records}."
     cfg = as_profile(cfg)
-    note_run_profile(root, cfg)
-    from route2step.navigation.transfer import evaluate_transfer, TRANSFER_POLICIES
+    note_run_profile(root, run_layout(root, cfg).run, cfg['profile'], cfg.get('_path'))
+    from route2step.pipeline.correction import evaluate_transfer
+    from route2step.navigation.transfer import TRANSFER_POLICIES
     from route2step.metrics import aggregate
     out = {}
     for pol in policies or list(TRANSFER_POLICIES):
@@ -524,7 +535,7 @@ def run_video(root, cfg: Profile, records, *, episodes: Sequence[str] | None = N
               split: str | None = None, out=None, force: bool = False) -> list[Path]:
     "Replay the `episodes` (or `which`: failures, all) of a records file into MP4 videos; prints each video's path."
     cfg = as_profile(cfg)
-    from route2step.navigation.video import profile_videos
+    from route2step.pipeline.outputs import profile_videos
     if not episodes and not which: raise ValueError("video: name the episode(s) with --episode ID, or pick many with --which failures|all")
     paths = profile_videos(root, cfg, records, which=which or 'all', episode_ids=episodes, split=split, out_dir=out, force=force)
     for p in paths: print(shown(p, root))
@@ -536,7 +547,8 @@ def run_report(root=None, cfg: Profile | None = None, *, run_dir=None, out=None,
     """Write the run's page (see above) and print where; returns the page's path. `bundle` (a folder, or a `.zip`) also
     writes the page with copies of its videos there (`run_report.write_bundle`)."""
     if cfg is not None: cfg = as_profile(cfg)
-    from route2step.navigation.run_report import write_report, write_bundle, check_bundle_dest, profile_report, profile_instructions
+    from route2step.navigation.run_report import write_report, write_bundle, check_bundle_dest
+    from route2step.pipeline.outputs import profile_report, profile_instructions
     if bundle is not None: check_bundle_dest(bundle)          # a bad place is refused before anything is written
     if run_dir is not None:
         from route2step.layout import records_profile
@@ -563,7 +575,7 @@ def run_report(root=None, cfg: Profile | None = None, *, run_dir=None, out=None,
 def run_trials(root, cfg: Profile, *, progress: bool = True) -> dict[str, Path]:
     "Run the profile's simulated real-world trials; prints each method's successes. {method: trial-log folder}."
     cfg = as_profile(cfg)
-    from route2step.deployment.robot import simulated_trials
+    from route2step.pipeline.outputs import simulated_trials
     from route2step.deployment.trial_logs import read_trials
     out = simulated_trials(root, cfg, progress=progress)
     for method, d in out.items():
@@ -577,7 +589,7 @@ def run_serve(root, cfg: Profile, *, method: str = 'level_separated', models=Non
     `server`: the host, port, authentication, TLS and `ServerConfig` limits. Blocks until stopped; the registry of what was logged."""
     cfg = as_profile(cfg)
     from route2step.deployment.deploy import serve_checkpoints
-    from route2step.layout import profile_settings
+    from route2step.pipeline.profile import profile_settings
     s, L = profile_settings(cfg).sft, run_layout(root, cfg)
     return serve_checkpoints(under(root, models) if models else L.models, under(root, log_dir) if log_dir else L.deploy / 'served' / method,
                              method=method, template=s.template, frame_width=s.frame_width, frame_height=s.frame_height, **server)

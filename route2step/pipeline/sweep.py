@@ -9,7 +9,7 @@ import json
 from pathlib import Path
 from typing import Sequence
 
-from ..layout import run_layout
+from .profile import run_layout
 from .profile import Profile, as_profile
 from .reproduce import notebook_parameters, profile_parameter
 

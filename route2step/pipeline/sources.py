@@ -11,7 +11,9 @@ from functools import partial
 from pathlib import Path
 from typing import Callable
 
-from ..layout import world_dir, profile_settings, under as _abs      # a profile's path: as it is when absolute, else under the repository
+from ..alignment.espa import ESPAConfig
+from ..layout import under as _abs      # a profile's path: as it is when absolute, else under the repository
+from .profile import world_dir, profile_settings
 
 # %% auto #0
 __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS', 'SIMULATORS', 'DATASETS', 'OFFICIAL_SLIDING',
@@ -19,7 +21,7 @@ __all__ = ['R2R_CE_EPISODES', 'R2R_CE_GT', 'RXR_CE_EPISODES', 'LANDMARK_RXR_DIRS
            'scenes_dir', 'split_files', 'load_profile_split', 'alignment_source', 'espa_alignments_path',
            'split_alignments', 'fgr2r_file', 'landmark_rxr_file', 'annotation_file', 'probe_queries_path',
            'probe_truth_counts', 'probe_truth', 'slides_along_walls', 'env_factory', 'model_env_factory',
-           'split_and_alignments', 'profile_frame_source', 'ReleasedOptions', 'released_options',
+           'split_and_alignments', 'profile_frame_source', 'profile_espa_config', 'ReleasedOptions', 'released_options',
            'released_options_text']
 
 # %% ../../nbs/17_sources.ipynb #06b05f8d
@@ -100,7 +102,7 @@ def alignment_source(cfg: dict, source: str | None = None) -> str:
     return s
 
 def espa_alignments_path(root, cfg: dict, split: str) -> Path:
-    from route2step.layout import run_layout
+    from route2step.pipeline.profile import run_layout
     return run_layout(root, cfg).espa / f'{split}_normalized.jsonl'
 
 def split_alignments(root, cfg: dict, split: str, source: str | None = None, dataset: str = 'r2r') -> dict:
@@ -155,7 +157,7 @@ def annotation_file(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
 
 def probe_queries_path(root, cfg: dict, split: str, dataset: str = 'r2r') -> Path:
     "Where `route2step perturb` writes the off-path queries of `split` of `dataset` (see above)."
-    from route2step.layout import run_layout
+    from route2step.pipeline.profile import run_layout
     return run_layout(root, cfg).probe / (f'{split}_offpath.jsonl' if checked_dataset(cfg, dataset) == 'r2r' else f'{dataset}_{split}_offpath.jsonl')
 
 def probe_truth_counts(root, cfg: dict, split: str, dataset: str = 'r2r') -> tuple[dict, dict]:
@@ -218,6 +220,12 @@ def profile_frame_source(root, cfg: dict, width: int, height: int, cache_size: i
     from route2step.world.render import FrameSource
     if simulator(cfg) == 'embedded': return FrameSource(scenes_dir(root, cfg), width, height, cache_size=cache_size)
     return FrameSource(scenes_dir(root, cfg), width, height, cache_size=cache_size, env_factory=env_factory(root, cfg, width=width, height=height))
+
+# %% ../../nbs/17_sources.ipynb #b3820b75
+def profile_espa_config(cfg: dict) -> ESPAConfig:
+    "The `ESPAConfig` a checked profile runs (`route2step espa`): its `espa:` section's settings, the defaults filled in."
+    E = profile_settings(cfg).espa
+    return ESPAConfig(**{k: getattr(E, k) for k in ESPAConfig.__dataclass_fields__})
 
 # %% ../../nbs/17_sources.ipynb #dd7cae1b
 OFFICIAL_RELEASED = {   # option: (official default by dataset, where the official code sets it)
