@@ -23,8 +23,9 @@ from ..modules.sft import expert_chunk_from, state_samples, read_samples, write_
 
 # %% auto #0
 __all__ = ['ON_POLICY_MODULES', 'OnPolicySettings', 'on_policy_samples', 'round_episodes', 'round_episode_ids',
-           'replace_final_checkpoint', 'write_stage_history', 'restore_expert_path', 'ExpertMixedPolicy',
-           'make_rollout_agent', 'on_policy_run', 'rounds_done', 'visited_sequences', 'recurrent_rounds']
+           'replace_final_checkpoint', 'write_stage_history', 'restore_expert_path', 'start_rounds',
+           'ExpertMixedPolicy', 'make_rollout_agent', 'on_policy_run', 'rounds_done', 'visited_sequences',
+           'recurrent_rounds']
 
 # %% ../../nbs/33_on_policy.ipynb #1444c26a
 ON_POLICY_MODULES = ('mag', 'unified')
@@ -101,6 +102,22 @@ def restore_expert_path(out_dir) -> dict:
         replace_final_checkpoint(src, out); shutil.rmtree(out / 'on_policy', ignore_errors=True)
         h.pop('on_policy'); write_stage_history(out, h)
     return h
+
+def start_rounds(out_dir, op) -> tuple[dict, dict]:
+    """The stage history of a stage folder and its `on_policy` record for rounds under settings `op`: the rounds done so
+    far, or, when there are none or they ran under other settings, a fresh record after the expert-path checkpoint is
+    kept in `expert_path/final` (changed settings start again from it)."""
+    out = Path(out_dir)
+    h = json.loads((out / 'history.json').read_text())
+    rec = h.get('on_policy')
+    if rec is not None and rec.get('settings') != asdict(op):
+        h = restore_expert_path(out); rec = None                              # changed settings: from the expert path again
+    if rec is None:
+        shutil.rmtree(out / 'expert_path', ignore_errors=True); shutil.rmtree(out / 'on_policy', ignore_errors=True)
+        shutil.copytree(out / 'final', out / 'expert_path' / 'final')
+        rec = {'settings': asdict(op), 'rounds': []}
+        h['on_policy'] = rec; write_stage_history(out, h)
+    return h, rec
 
 class ExpertMixedPolicy:
     """`policy` (MAG's or the unified baseline's call), except that each decision is, with probability `expert_share`, the
@@ -191,15 +208,7 @@ def recurrent_rounds(module: str, out_dir, base, features, episodes: Sequence, t
     from route2step.modules.recurrent import SequenceSet, save_sequences, load_sequences, load_recurrent, train_recurrent
     from route2step.navigation.evaluate import evaluate
     out = Path(out_dir)
-    h = json.loads((out / 'history.json').read_text())
-    rec = h.get('on_policy')
-    if rec is not None and rec.get('settings') != asdict(op):
-        h = restore_expert_path(out); rec = None                              # changed settings: from the expert path again
-    if rec is None:
-        shutil.rmtree(out / 'expert_path', ignore_errors=True); shutil.rmtree(out / 'on_policy', ignore_errors=True)
-        shutil.copytree(out / 'final', out / 'expert_path' / 'final')
-        rec = {'settings': asdict(op), 'rounds': []}
-        h['on_policy'] = rec; write_stage_history(out, h)
+    h, rec = start_rounds(out, op)
     by_id = {e.episode_id: e for e in episodes}
     sets = [base]
     for r in range(1, op.rounds + 1):

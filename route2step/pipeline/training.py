@@ -23,7 +23,7 @@ from ..modules.sft import (TrainConfig, expert_samples, near_goal_samples, off_p
                                     read_samples, write_samples)
 from ..modules.vision import (VisionConfig, frame_encoder_path, pretext_dataset, pretext_heads, train_frame_encoder, save_tower,
                                        pretext_scores, frame_encoder_features, build_tower, merged_token_count, train_tower, tower_digest)
-from ..navigation.on_policy import (ON_POLICY_MODULES, OnPolicySettings, restore_expert_path, write_stage_history, round_episodes,
+from ..navigation.on_policy import (ON_POLICY_MODULES, OnPolicySettings, restore_expert_path, start_rounds, write_stage_history, round_episodes,
                                              make_rollout_agent, on_policy_run, on_policy_samples, replace_final_checkpoint)
 from .profile import run_layout, world_dir, profile_settings
 
@@ -222,15 +222,7 @@ def run_on_policy_rounds(root, cfg: dict, module: str, out_dir, *, progress: boo
     root, out = Path(root), Path(out_dir)
     op, st = on_policy_settings(cfg, module), stage_settings(cfg, module)
     if op is None: return restore_expert_path(out)
-    h = json.loads((out / 'history.json').read_text())
-    rec = h.get('on_policy')
-    if rec is not None and rec.get('settings') != asdict(op):
-        h = restore_expert_path(out); rec = None                              # changed settings: from the expert path again
-    if rec is None:
-        shutil.rmtree(out / 'expert_path', ignore_errors=True); shutil.rmtree(out / 'on_policy', ignore_errors=True)
-        shutil.copytree(out / 'final', out / 'expert_path' / 'final')
-        rec = {'settings': asdict(op), 'rounds': []}
-        h['on_policy'] = rec; write_stage_history(out, h)
+    h, rec = start_rounds(out, op)
     template = TEMPLATES[st['template']]
     sp = load_profile_split(root, cfg, 'train')
     al = split_alignments(root, cfg, 'train', st['alignment'])
