@@ -146,7 +146,7 @@ def aggregate(records, metrics: Sequence[str] = ('NE', 'OS', 'SR', 'SPL', 'nDTW'
         if k not in df: raise ValueError(f"aggregate: metric {k!r} is not in the records (have {sorted(df.columns)})")
         scale = 100.0 if k in PERCENT_METRICS else 1.0
         vals = inc[k].astype(float).to_numpy()
-        out[k] = float(np.mean(vals)) * scale if len(vals) else float('nan')
+        out[k] = math.fsum(vals) / len(vals) * scale if len(vals) else float('nan')   # exactly rounded: the records' order cannot change it
         if ci:
             lo, hi = bootstrap_ci(vals, n_boot=n_boot, seed=seed)
             out[f'{k}_lo'], out[f'{k}_hi'] = lo * scale, hi * scale
